@@ -1,0 +1,11 @@
+"""drillstring_ros: real-time stochastic nonlinear drill-string simulator (Ritto, Soize & Sampaio).
+
+The physics core (configuration, finite elements, modal basis, nonlinear dynamics, random germ)
+is pure numpy/scipy and imports neither rclpy, rerun nor mcap.
+"""
+
+from drillstring_ros.config import Config, ConfigError, load_config
+
+__version__ = '0.1.0'
+
+__all__ = ['Config', 'ConfigError', 'load_config', '__version__']

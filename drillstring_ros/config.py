@@ -1,0 +1,342 @@
+"""Configuration: frozen dataclasses loaded from YAML, merged over the defaults, validated once.
+
+Every number is in SI units. Errors name the offending key (``geometry.sections[1].length``)
+and the allowed range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field, fields
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+INF = math.inf
+DELTA_MAX = math.sqrt(3.0 / 7.0)
+
+
+class ConfigError(ValueError):
+    """A configuration value or key is not acceptable; the message names the key."""
+
+
+def _num(lo: float, hi: float = INF, *, lo_open: bool = False, hi_open: bool = False, unit=''):
+    return field(metadata={'range': (lo, hi, lo_open, hi_open), 'unit': unit})
+
+
+def _int(lo: int, hi: int = 10**9):
+    return field(metadata={'range': (lo, hi, False, False), 'integer': True})
+
+
+@dataclass(frozen=True)
+class Section:
+    """A uniform tubular section of the string."""
+
+    name: str
+    length: float = _num(0.0, lo_open=True, unit='m')
+    outer_diameter: float = _num(0.0, lo_open=True, unit='m')
+    inner_diameter: float = _num(0.0, unit='m')
+
+
+@dataclass(frozen=True)
+class Geometry:
+    sections: tuple[Section, ...]
+    borehole_diameter: float = _num(0.0, lo_open=True, unit='m')
+
+    @property
+    def length(self) -> float:
+        """Total string length, m."""
+        return sum(s.length for s in self.sections)
+
+
+@dataclass(frozen=True)
+class Material:
+    young_modulus: float = _num(0.0, lo_open=True, unit='Pa')
+    density: float = _num(0.0, lo_open=True, unit='kg/m^3')
+    poisson_ratio: float = _num(-1.0, 0.5, lo_open=True, hi_open=True)
+    shear_factor: float = _num(0.0, 1.0, lo_open=True)
+
+    @property
+    def shear_modulus(self) -> float:
+        """G = E / (2 (1 + nu)), Pa."""
+        return self.young_modulus / (2.0 * (1.0 + self.poisson_ratio))
+
+
+@dataclass(frozen=True)
+class Fluid:
+    density: float = _num(0.0, 5000.0, unit='kg/m^3')
+    inlet_speed: float = _num(0.0, 50.0, unit='m/s')
+    drag_coefficient: float = _num(0.0, 1.0)
+    viscous_damping: float = _num(0.0, unit='N s/m^2')
+
+
+@dataclass(frozen=True)
+class BitRock:
+    a1: float = _num(0.0, unit='m/s')
+    a2: float = _num(0.0, lo_open=True, unit='m/(N s)')
+    a3: float = _num(0.0, unit='m/rad')
+    a4: float = _num(0.0, unit='N rad')
+    a5: float = _num(0.0, unit='N m')
+    regularization: float = _num(0.0, lo_open=True, unit='rad/s')
+
+
+@dataclass(frozen=True)
+class Contact:
+    stiffness: float = _num(0.0, unit='N/m')
+    friction: float = _num(0.0, 2.0)
+    smoothing_speed: float = _num(0.0, lo_open=True, unit='rad/s')
+
+
+@dataclass(frozen=True)
+class Stabilizer:
+    position: float = _num(0.0, unit='m')
+    stiffness: float = _num(0.0, unit='N/m')
+
+
+@dataclass(frozen=True)
+class Damping:
+    alpha: float = _num(0.0, unit='1/s')
+    beta: float = _num(0.0, unit='s')
+
+
+@dataclass(frozen=True)
+class Modes:
+    lateral: int = _int(0)
+    torsional: int = _int(0)
+    axial: int = _int(0)
+
+
+@dataclass(frozen=True)
+class Discretization:
+    elements: int = _int(2, 2000)
+    modes: Modes
+    gauss_points: int = _int(2, 8)
+
+
+@dataclass(frozen=True)
+class Physics:
+    lateral: bool = True
+    finite_strain: bool = True
+    gyroscopic: bool = True
+    impacts: bool = True
+
+
+@dataclass(frozen=True)
+class Operation:
+    top_speed: float = _num(-100.0, 100.0, unit='rad/s')
+    initial_wob: float = _num(0.0, unit='N')
+    initial_lateral_deflection: float = _num(0.0, unit='m')
+    max_top_speed: float = _num(0.0, 100.0, lo_open=True, unit='rad/s')
+    max_top_accel: float = _num(0.0, lo_open=True, unit='rad/s^2')
+
+
+@dataclass(frozen=True)
+class Integrator:
+    dt: float = _num(1e-6, 0.05, unit='s')
+    tolerance: float = _num(1e-14, 1e-2)
+    max_iterations: int = _int(1, 1000)
+    newmark_beta: float = _num(0.0, 0.5, lo_open=True)
+    newmark_gamma: float = _num(0.5, 1.0)
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    delta: float = _num(0.0, DELTA_MAX, hi_open=True)
+    seed: int = _int(0, 2**63 - 1)
+
+
+@dataclass(frozen=True)
+class Config:
+    """The whole model configuration (see ``defaults.yaml`` for the meaning of every key)."""
+
+    geometry: Geometry
+    material: Material
+    gravity: float = _num(0.0, 100.0, unit='m/s^2')
+    fluid: Fluid
+    bit_rock: BitRock
+    contact: Contact
+    stabilizers: tuple[Stabilizer, ...]
+    damping: Damping
+    discretization: Discretization
+    physics: Physics
+    operation: Operation
+    integrator: Integrator
+    uncertainty: Uncertainty
+
+
+def _check_number(key: str, value: Any, meta: dict) -> float | int:
+    integer = meta.get('integer', False)
+    if isinstance(value, str):
+        try:
+            value = float(value)  # YAML 1.1 reads 1e8 (no dot) as a string
+        except ValueError:
+            pass
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        kind = 'an integer' if integer else 'a number'
+        raise ConfigError(f'{key}: expected {kind}, got {value!r}')
+    if integer and not float(value).is_integer():
+        raise ConfigError(f'{key}: expected an integer, got {value!r}')
+    if not math.isfinite(value):
+        raise ConfigError(f'{key}: must be finite, got {value!r}')
+    lo, hi, lo_open, hi_open = meta['range']
+    if (value < lo or (lo_open and value == lo)) or (value > hi or (hi_open and value == hi)):
+        left = '(' if lo_open else '['
+        right = ')' if hi_open else ']'
+        unit = f' {meta["unit"]}' if meta.get('unit') else ''
+        raise ConfigError(f'{key}: {value!r} is outside the allowed range {left}{lo}, {hi}{right}{unit}')
+    return int(value) if integer else float(value)
+
+
+def _build(cls: type, data: Any, key: str):
+    if not isinstance(data, dict):
+        raise ConfigError(f'{key or "configuration"}: expected a mapping, got {data!r}')
+    known = {f.name: f for f in fields(cls)}
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        where = f'{key}.' if key else ''
+        raise ConfigError(f'{where}{unknown[0]}: unknown key (allowed: {", ".join(known)})')
+    values = {}
+    for name, f in known.items():
+        sub = f'{key}.{name}' if key else name
+        if name not in data:
+            raise ConfigError(f'{sub}: missing')
+        values[name] = _value(f, data[name], sub)
+    return cls(**values)
+
+
+def _value(f: dataclasses.Field, value: Any, key: str):
+    kind = f.type if isinstance(f.type, str) else f.type.__name__
+    if kind.startswith('tuple['):
+        item = {'Section': Section, 'Stabilizer': Stabilizer}[kind[6:].split(',')[0].strip(' ]')]
+        if not isinstance(value, list):
+            raise ConfigError(f'{key}: expected a list, got {value!r}')
+        return tuple(_build(item, v, f'{key}[{i}]') for i, v in enumerate(value))
+    if kind in _NESTED:
+        return _build(_NESTED[kind], value, key)
+    if kind == 'bool':
+        if not isinstance(value, bool):
+            raise ConfigError(f'{key}: expected true or false, got {value!r}')
+        return value
+    if kind == 'str':
+        if not isinstance(value, str) or not value:
+            raise ConfigError(f'{key}: expected a non-empty string, got {value!r}')
+        return value
+    return _check_number(key, value, dict(f.metadata))
+
+
+_NESTED = {
+    c.__name__: c
+    for c in (
+        Geometry, Material, Fluid, BitRock, Contact, Damping, Modes, Discretization, Physics,
+        Operation, Integrator, Uncertainty,
+    )
+}
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = v
+    return out
+
+
+def _cross_checks(cfg: Config) -> None:
+    g = cfg.geometry
+    if not g.sections:
+        raise ConfigError('geometry.sections: at least one section is needed')
+    for i, s in enumerate(g.sections):
+        key = f'geometry.sections[{i}]'
+        if s.inner_diameter >= s.outer_diameter:
+            raise ConfigError(
+                f'{key}.inner_diameter: {s.inner_diameter} must be smaller than '
+                f'outer_diameter {s.outer_diameter} m'
+            )
+        if s.outer_diameter >= g.borehole_diameter:
+            raise ConfigError(
+                f'{key}.outer_diameter: {s.outer_diameter} must be smaller than '
+                f'geometry.borehole_diameter {g.borehole_diameter} m'
+            )
+    if cfg.discretization.elements < len(g.sections):
+        raise ConfigError(
+            f'discretization.elements: {cfg.discretization.elements} is fewer than the '
+            f'{len(g.sections)} sections'
+        )
+    for i, st in enumerate(cfg.stabilizers):
+        if st.position > g.length:
+            raise ConfigError(
+                f'stabilizers[{i}].position: {st.position} is outside the string [0, {g.length}] m'
+            )
+    d = cfg.discretization
+    n_nodes = d.elements + 1
+    limits = {'lateral': 2 * (2 * n_nodes - 3), 'torsional': d.elements, 'axial': d.elements}
+    for family, limit in limits.items():
+        if getattr(d.modes, family) > limit:
+            raise ConfigError(
+                f'discretization.modes.{family}: {getattr(d.modes, family)} is more than the '
+                f'{limit} elastic {family} modes of a {d.elements}-element mesh'
+            )
+    if abs(cfg.operation.top_speed) > cfg.operation.max_top_speed:
+        raise ConfigError(
+            f'operation.top_speed: {cfg.operation.top_speed} exceeds operation.max_top_speed '
+            f'{cfg.operation.max_top_speed} rad/s'
+        )
+
+
+def default_dict() -> dict:
+    """The shipped defaults as a plain mapping."""
+    text = resources.files('drillstring_ros').joinpath('defaults.yaml').read_text()
+    return yaml.safe_load(text)
+
+
+def config_from_dict(data: dict) -> Config:
+    """Validate a mapping (merged over the defaults) into a Config."""
+    if not isinstance(data, dict):
+        raise ConfigError(f'configuration: expected a mapping, got {data!r}')
+    cfg = _build(Config, _merge(default_dict(), data), '')
+    _cross_checks(cfg)
+    return cfg
+
+
+def load_config(path: str | Path | None = None, overrides: dict | None = None) -> Config:
+    """Load a YAML configuration (defaults when ``path`` is None), with optional overrides."""
+    data: dict = {}
+    if path is not None:
+        p = Path(path)
+        try:
+            loaded = yaml.safe_load(p.read_text())
+        except OSError as exc:
+            raise ConfigError(f'config file {p}: {exc.strerror or exc}') from None
+        except yaml.YAMLError as exc:
+            raise ConfigError(f'config file {p}: not valid YAML ({exc})') from None
+        if loaded is None:
+            loaded = {}
+        if not isinstance(loaded, dict):
+            raise ConfigError(f'config file {p}: expected a mapping at the top level')
+        data = loaded
+    if overrides:
+        data = _merge(data, overrides)
+    return config_from_dict(data)
+
+
+def config_to_dict(cfg: Config) -> dict:
+    """A plain mapping of the configuration (lists for sequences), suitable for YAML/JSON."""
+
+    def conv(v):
+        if dataclasses.is_dataclass(v):
+            return {f.name: conv(getattr(v, f.name)) for f in fields(v)}
+        if isinstance(v, tuple):
+            return [conv(x) for x in v]
+        return v
+
+    return conv(cfg)
+
+
+def replace(cfg: Config, **changes: dict) -> Config:
+    """A new validated Config with nested changes, e.g. ``replace(cfg, fluid={'density': 0})``."""
+    return config_from_dict(_merge(config_to_dict(cfg), changes))

@@ -1,0 +1,73 @@
+# Default configuration: the paper's case (Ritto, Soize & Sampaio, COBEM 2009, appendix B).
+# SI units everywhere: m, kg, s, N, Pa, rad. A user file gives only what it changes; it is
+# merged over this one (mappings merged key by key, lists replaced whole).
+
+geometry:
+  # Sections from the top (x = 0) down to the bit; x points downward.
+  sections:
+    - {name: drill_pipe, length: 1400.0, outer_diameter: 0.127, inner_diameter: 0.095}
+    - {name: drill_collar, length: 200.0, outer_diameter: 0.2286, inner_diameter: 0.0762}
+  borehole_diameter: 0.3          # m, D_ch
+
+material:
+  young_modulus: 210.0e+9         # Pa
+  density: 7850.0                 # kg/m^3
+  poisson_ratio: 0.29             # -
+  shear_factor: 0.857142857       # -, Timoshenko k_s = 6/7
+
+gravity: 9.81                     # m/s^2, 0 switches gravity off
+
+fluid:
+  density: 1200.0                 # kg/m^3, 0 = no drilling fluid
+  inlet_speed: 1.5                # m/s, mean flow speed in the drill-pipe bore at x = 0
+  drag_coefficient: 0.0125        # -, C_f of the annular flow
+  viscous_damping: 0.0            # N s/m^2, k: extra lateral viscous damping per length
+
+bit_rock:                         # Tucker & Wang law, MODEL_NOTES section 3
+  a1: 3.429e-3                    # m/s
+  a2: 5.672e-8                    # m/(N s)
+  a3: 1.374e-4                    # m/rad
+  a4: 9.537e+6                    # N rad
+  a5: 1.475e+3                    # N m
+  regularization: 2.0             # rad/s, e in Z(w) = w / sqrt(w^2 + e^2)
+
+contact:                          # impact and rubbing against the borehole wall
+  stiffness: 1.0e+8               # N/m, k_ip
+  friction: 0.0005                # -, mu_ip
+  smoothing_speed: 0.01           # rad/s, width of the smoothed sign of the rubbing torque
+
+stabilizers:                      # lateral springs; [] = none
+  - {position: 1400.0, stiffness: 17.5e+6}   # m from the top, N/m
+
+damping:                          # C = alpha (M + M_f) + beta (K + K_f + K_g)
+  alpha: 0.01                     # 1/s
+  beta: 0.0003                    # s
+
+discretization:
+  elements: 56                    # finite elements along the string, split by section length
+  modes: {lateral: 158, torsional: 4, axial: 3}   # elastic modes kept; plus 2 rigid-body modes
+  gauss_points: 4                 # quadrature points per element for the nonlinear forces
+
+physics:                          # switches for the terms of eq. 10 (all on = the paper)
+  lateral: true                   # lateral dynamics (off = axial-torsional model only)
+  finite_strain: true             # f_se: higher-order strain-energy forces
+  gyroscopic: true                # f_ke: quadratic kinetic (gyroscopic) forces
+  impacts: true                   # f_ip: impact and rubbing against the borehole
+
+operation:
+  top_speed: 5.215                # rad/s, top-drive speed (0.83 Hz in the paper)
+  initial_wob: 100.0e+3           # N, reaction of the rock at t = 0 (f_c); sets the hook load
+  initial_lateral_deflection: 0.01  # m, peak of the initial deflection (first lateral mode, y)
+  max_top_speed: 30.0             # rad/s, largest accepted top-drive setpoint magnitude
+  max_top_accel: 2.0              # rad/s^2, top-drive acceleration limit
+
+integrator:                       # implicit Newmark with predictor and fixed point
+  dt: 0.001                       # s
+  tolerance: 1.0e-8               # relative change of the generalized coordinates per iteration
+  max_iterations: 30              # per step, then the step is halved
+  newmark_beta: 0.25              # average acceleration
+  newmark_gamma: 0.5
+
+uncertainty:                      # nonparametric model of the bit-rock law
+  delta: 0.0                      # dispersion of the random germ G, 0 <= delta < sqrt(3/7)
+  seed: 0                         # seed of the germ draw

@@ -1,0 +1,53 @@
+"""The ``drillstring`` command line: offline tools that need no ROS graph."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from drillstring_ros import __version__
+from drillstring_ros.config import ConfigError
+
+# Subcommand name -> module in drillstring_ros.commands with add_arguments(parser) and run(args).
+COMMANDS = {
+    'modes': 'natural frequencies of the reduced basis by family',
+    'simulate': 'one deterministic or stochastic run, as fast as possible',
+    'montecarlo': 'Monte Carlo statistics and figures of the stochastic model',
+    'replay': 'an MCAP recording into rerun with the live-run layout',
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every subcommand."""
+    parser = argparse.ArgumentParser(
+        prog='drillstring', description='Stochastic nonlinear drill-string simulator (offline).'
+    )
+    parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
+    sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
+    for name, summary in COMMANDS.items():
+        module = importlib.import_module(f'drillstring_ros.commands.{name}')
+        p = sub.add_parser(name, help=summary, description=module.__doc__)
+        module.add_arguments(p)
+        p.set_defaults(run=module.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the process exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except ConfigError as exc:
+        print(f'drillstring {args.command}: configuration error: {exc}', file=sys.stderr)
+        return 2
+    except (ValueError, OSError) as exc:
+        print(f'drillstring {args.command}: error: {exc}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f'drillstring {args.command}: interrupted', file=sys.stderr)
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Subcommands of the drillstring command line, one module each."""

@@ -1,0 +1,32 @@
+"""ament_python package drillstring_ros: works with `pip install` and with colcon."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'drillstring_ros'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    description='Real-time stochastic nonlinear drill-string simulator as a ROS 2 node',
+    license='Apache-2.0',
+    maintainer='drillstring dev',
+    maintainer_email='dev@drillstring.local',
+    python_requires='>=3.10',
+    packages=find_packages(include=[PACKAGE, f'{PACKAGE}.*']),
+    package_data={PACKAGE: ['defaults.yaml', 'params/*.yaml']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
+        (f'share/{PACKAGE}', ['package.xml']),
+        (f'share/{PACKAGE}/config', sorted(glob(f'{PACKAGE}/params/*.yaml'))),
+        (f'lib/{PACKAGE}', ['scripts/sim']),
+    ],
+    zip_safe=False,
+    entry_points={
+        'console_scripts': [
+            'drillstring = drillstring_ros.cli:main',
+            'drillstring-sim = drillstring_ros.node:main',
+        ],
+    },
+)

@@ -46,7 +46,7 @@ check:
 
 setup: check $(STAMP_PKG) $(ACTIVATE)
 
-$(STAMP_DEPS): requirements.txt scripts/fix_cmake_paths.py
+$(STAMP_DEPS): requirements.txt scripts/fix_cmake_paths.py | check
 	@echo '== venv $(VENV): pinned ROS 2 Jazzy wheels and Python dependencies'
 	@test -x '$(VPY)' || '$(PYTHON)' -m venv '$(VENV)'
 	@touch '$(VENV)/COLCON_IGNORE'

@@ -1,0 +1,110 @@
+"""The repository is also a ROS 2 workspace: ``colcon build --paths . msg_defs`` (colcon from
+PyPI, in the venv) builds drillstring_msgs and drillstring_ros against the venv's ROS into a
+temporary directory, and the colcon-installed ``sim`` is what the sourced workspace runs."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+from conftest import REPO
+
+NODE_NAME = 'drillstring_sim'
+NODE_MISSING = not (REPO / 'drillstring_ros' / 'node.py').is_file()
+
+SOURCED_PROBE = """
+import drillstring_msgs.msg, drillstring_ros
+from ament_index_python.packages import get_package_prefix
+print(get_package_prefix('drillstring_ros'))
+print(get_package_prefix('drillstring_msgs'))
+print(drillstring_ros.__file__)
+print(drillstring_msgs.msg.__file__)
+"""
+
+
+def sourced_env(install: Path, env: dict[str, str]) -> dict[str, str]:
+    """The environment after ``source <install>/setup.bash`` on top of ``env``."""
+    result = subprocess.run(
+        ['bash', '-c', f'source {install}/setup.bash && env -0'],
+        env=env,
+        capture_output=True,
+        timeout=60,
+        check=True,
+    )
+    pairs = (item.split(b'=', 1) for item in result.stdout.split(b'\0') if b'=' in item)
+    return {key.decode(): value.decode() for key, value in pairs}
+
+
+@pytest.fixture(scope='module')
+def workspace(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp('colcon')
+
+
+@pytest.fixture
+def colcon_install(ros_env, workspace: Path, run_checked) -> Path:
+    """Build both packages with colcon (once per module); returns the install base."""
+    install = workspace / 'install'
+    if not (install / 'setup.bash').is_file():
+        argv = [
+            'colcon',
+            '--log-base',
+            str(workspace / 'log'),
+            'build',
+            '--paths',
+            '.',
+            'msg_defs',
+            '--build-base',
+            str(workspace / 'build'),
+            '--install-base',
+            str(install),
+            '--parallel-workers',
+            '1',
+            '--cmake-args',
+            '-DBUILD_TESTING=OFF',
+        ]
+        output = run_checked(argv, {**ros_env, 'MAKEFLAGS': '-j2'}, timeout=600, cwd=REPO)
+        assert 'Summary: 2 packages finished' in output, output
+    return install
+
+
+def test_colcon_builds_both_packages_into_the_install_base(colcon_install: Path) -> None:
+    sim = colcon_install / 'drillstring_ros' / 'lib' / 'drillstring_ros' / 'sim'
+    assert sim.is_file() and os.access(sim, os.X_OK)
+    share = colcon_install / 'drillstring_ros' / 'share'
+    assert (share / 'ament_index' / 'resource_index' / 'packages' / 'drillstring_ros').is_file()
+    assert (share / 'drillstring_ros' / 'package.xml').is_file()
+    msgs = colcon_install / 'drillstring_msgs' / 'share' / 'drillstring_msgs' / 'msg'
+    assert sorted(p.name for p in msgs.glob('*.msg')) == [
+        'BitState.msg',
+        'LateralDisplacement.msg',
+        'TopDriveCommand.msg',
+        'TopDriveState.msg',
+    ]
+
+
+def test_the_sourced_workspace_resolves_to_the_colcon_install(
+    colcon_install: Path, ros_env, venv_python, run_checked
+) -> None:
+    env = sourced_env(colcon_install, ros_env)
+    lines = run_checked([venv_python, '-c', SOURCED_PROBE], env, timeout=60).split()
+    assert lines[:2] == [
+        str(colcon_install / 'drillstring_ros'),
+        str(colcon_install / 'drillstring_msgs'),
+    ]
+    for module_file in lines[2:]:
+        assert Path(module_file).is_relative_to(colcon_install), module_file
+
+
+@pytest.mark.skipif(NODE_MISSING, reason='drillstring_ros/node.py is not on this branch yet')
+def test_the_colcon_built_sim_starts_the_node(
+    colcon_install: Path, ros_env, start_process, wait_for_node
+) -> None:
+    env = sourced_env(colcon_install, ros_env)
+    sim = colcon_install / 'drillstring_ros' / 'lib' / 'drillstring_ros' / 'sim'
+    process = start_process(
+        [str(sim), '--ros-args', '-p', "mcap_path:=''", '-p', 'rerun:=off'], env=env, name='sim'
+    )
+    assert wait_for_node(NODE_NAME, timeout=60.0, env=env), process.output()
+    assert process.stop(timeout=20.0) == 0, process.output()

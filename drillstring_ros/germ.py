@@ -23,8 +23,8 @@ def check_delta(delta: float) -> float:
     d = float(delta)
     if not (0.0 <= d < DELTA_MAX):
         raise ValueError(
-            f"dispersion delta = {delta!r} is not admissible: need 0 <= delta < sqrt(3/7) "
-            f"= {DELTA_MAX:.6f}"
+            f'dispersion delta = {delta!r} is not admissible: need 0 <= delta < sqrt(3/7) '
+            f'= {DELTA_MAX:.6f}'
         )
     return d
 
@@ -33,7 +33,7 @@ def sample_germ(delta: float, size: int, rng: np.random.Generator) -> np.ndarray
     """``size`` independent germs G, array (size, 2, 2); delta = 0 gives identities exactly."""
     d = check_delta(delta)
     if isinstance(size, bool) or int(size) != size or size < 0:
-        raise ValueError(f"size must be a non-negative integer, got {size!r}")
+        raise ValueError(f'size must be a non-negative integer, got {size!r}')
     size = int(size)
     if d == 0.0:
         return np.tile(np.eye(N), (size, 1, 1))
@@ -46,7 +46,7 @@ def sample_germ(delta: float, size: int, rng: np.random.Generator) -> np.ndarray
     lg[:, j - 1, j - 1] = sigma * np.sqrt(2.0 * gam)
     iu = np.triu_indices(N, 1)
     lg[:, iu[0], iu[1]] = sigma * off
-    return np.einsum("sji,sjk->sik", lg, lg)
+    return np.einsum('sji,sjk->sik', lg, lg)
 
 
 def germ_for(delta: float, seed: int, realization: int) -> np.ndarray:
@@ -55,8 +55,8 @@ def germ_for(delta: float, seed: int, realization: int) -> np.ndarray:
     Reproducible from (seed, realization) alone, independent of how realizations are
     distributed over workers: the stream is ``default_rng(SeedSequence([seed, realization]))``.
     """
-    for name, value in (("seed", seed), ("realization", realization)):
+    for name, value in (('seed', seed), ('realization', realization)):
         if isinstance(value, bool) or int(value) != value or value < 0:
-            raise ValueError(f"{name} must be a non-negative integer, got {value!r}")
+            raise ValueError(f'{name} must be a non-negative integer, got {value!r}')
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(realization)]))
     return sample_germ(delta, 1, rng)[0]

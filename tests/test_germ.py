@@ -13,7 +13,7 @@ DELTAS = [0.001, 0.1, 0.3, 0.6]
 N_SAMPLES = 40_000
 
 
-@pytest.fixture(scope="module", params=DELTAS)
+@pytest.fixture(scope='module', params=DELTAS)
 def draws(request):
     delta = request.param
     rng = np.random.default_rng(12345)
@@ -61,9 +61,7 @@ def test_diagonal_marginals_are_the_gamma_laws(draws):
     # Moments of the Wishart law of eq. 23: Var G12 = delta^2 / 3, E{det G} = 1 - delta^2/3.
     assert abs(g[:, 0, 1].var(ddof=1) / (delta**2 / 3.0) - 1.0) < 0.05
     det = np.linalg.det(g)
-    assert abs(det.mean() - (1.0 - delta**2 / 3.0)) < 4.0 * det.std() / math.sqrt(
-        len(g)
-    )
+    assert abs(det.mean() - (1.0 - delta**2 / 3.0)) < 4.0 * det.std() / math.sqrt(len(g))
 
 
 def test_matches_max_entropy_density_two_sample(draws):
@@ -110,11 +108,11 @@ def test_tiny_delta_is_near_identity():
     assert np.abs(g - np.eye(2)).max() < 1e-8
 
 
-@pytest.mark.parametrize("bad", [DELTA_MAX, 0.7, 1.0, -0.1, math.nan, math.inf])
+@pytest.mark.parametrize('bad', [DELTA_MAX, 0.7, 1.0, -0.1, math.nan, math.inf])
 def test_inadmissible_delta_refused(bad):
-    with pytest.raises(ValueError, match=r"sqrt\(3/7\)"):
+    with pytest.raises(ValueError, match=r'sqrt\(3/7\)'):
         sample_germ(bad, 10, np.random.default_rng(0))
-    with pytest.raises(ValueError, match=r"sqrt\(3/7\)"):
+    with pytest.raises(ValueError, match=r'sqrt\(3/7\)'):
         germ_for(bad, 0, 0)
 
 

@@ -46,8 +46,14 @@ class BitLaw:
         """Law of the configuration; ``germ`` is the 2x2 random germ (identity = mean law)."""
         g = np.eye(2) if germ is None else np.asarray(germ, dtype=float)
         p = np.array(
-            [bit_rock.a1, bit_rock.a2, bit_rock.a3, bit_rock.a4, bit_rock.a5,
-             bit_rock.regularization]
+            [
+                bit_rock.a1,
+                bit_rock.a2,
+                bit_rock.a3,
+                bit_rock.a4,
+                bit_rock.a5,
+                bit_rock.regularization,
+            ]
         )
         return cls(params=p, germ=np.array([g[0, 0], g[0, 1], g[1, 1]]))
 

@@ -1,21 +1,22 @@
 """Nonlinear forces of eq. 10 in reduced coordinates: finite strain, gyroscopic, borehole contact.
 
-Fields are evaluated at the Gauss points straight from the generalized coordinates with
-precomputed modal operators (one dense product per family), the pointwise forces in a compiled
-kernel, and projected back with the transposed operators.
+The generalized coordinates are mapped to nodal fields per family (axial u, torsion θx, the xy
+plane (v, θz) and the xz plane (w, θy)), the forces are computed element by element at the
+Gauss points in a compiled kernel, and the nodal forces are projected back on the modes.
 
-- f_se: gradient of the higher-order strain energy U'_NL of DERIVATIONS.md section 3.3 with the
-  prestress split: the E A/2 u_S' P part is the geometric stiffness K_g (linear, in K) and is
-  not counted here; u_S' = N_eff / (E A).
-- f_ke: gyroscopic coupling T'_NL = 1/2 rho Ip tx_dot (tz ty_dot - ty tz_dot) (section 3.4).
-- f_ip: at every laterally free node, a radial spring k_ip (r - r_c) beyond the gap r_c and a
-  rubbing torque -mu k_ip (r - r_c) Do/2 sgn(tx_dot), sgn smoothed as s / sqrt(s^2 + eps^2).
+- f_se: minus the gradient of the higher-order strain energy U'_NL of DERIVATIONS.md section
+  3.3, with the prestress split: the E A/2 u_S' P part is the geometric stiffness K_g (linear,
+  already in K) and is not counted here; u_S' = N_eff / (E A) elsewhere (torsion coupling).
+- f_ke: Lagrange forces of the gyroscopic energy T'_NL = 1/2 rho Ip tx_dot (tz ty_dot -
+  ty tz_dot) (DERIVATIONS.md section 3.4).
+- f_ip: at every laterally free node, a radial spring k_ip (r - r_c) beyond the radial gap
+  r_c = (D_ch - D_o)/2 and a rubbing torque -mu k_ip (r - r_c) D_o/2 sgn(tx_dot), with the sign
+  smoothed as s / sqrt(s^2 + eps^2).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -24,231 +25,354 @@ from drillstring_ros.config import Config
 
 U, V, TZ, W, TY, TX = range(6)
 
+# Local element DOF indices (u1 v1 θz1 w1 θy1 θx1 u2 v2 θz2 w2 θy2 θx2) per family.
+LOCAL_U = [0, 6]
+LOCAL_TX = [5, 11]
+LOCAL_Y = [1, 2, 7, 8]
+LOCAL_Z = [3, 4, 9, 10]
+
 
 @njit(cache=True)
-def _pointwise(s, c, out_g, out_h, finite_strain, gyroscopic):
-    """Per Gauss point generalized stresses.
+def nodal_forces(
+    ua,
+    ut,
+    uy,
+    uz,
+    tab,
+    consts,
+    wts,
+    gap,
+    radius,
+    lat_free,
+    contact_par,
+    flags,
+    fa,
+    ft,
+    fy,
+    fz,
+    touching,
+):
+    """Nodal nonlinear forces from nodal fields (columns: displacement, velocity, acceleration).
 
-    s rows: 0 du, 1 tx, 2 dtx, 3 dv, 4 tz, 5 dtz, 6 dw, 7 ty, 8 dty, 9 txd, 10 tzd, 11 tyd,
-    12 txdd, 13 tzdd, 14 tydd. c rows: 0 E, 1 A, 2 I, 3 Ip, 4 I4, 5 rho, 6 uS'.
-    out_g rows (dU'/ds): 0 du, 1 tx, 2 dtx, 3 dv, 4 dtz, 5 dw, 6 dty.
-    out_h rows (kinetic forces): 0 tx, 1 ty, 2 tz.
+    ua, ut (n_nodes, 3); uy, uz (2 n_nodes, 3) interleaved (v, θz) and (w, θy). ``tab`` is a
+    tuple of shape tables (n_el, n_g, k): du, tx, dtx, dv, tz, dtz, dw, ty, dty. Outputs fa, ft
+    (n_nodes,), fy, fz (2 n_nodes,), touching (n_nodes,) are overwritten.
     """
-    n = s.shape[1]
-    for i in range(n):
-        du = s[0, i]
-        tx = s[1, i]
-        dtx = s[2, i]
-        dv = s[3, i]
-        tz = s[4, i]
-        dtz = s[5, i]
-        dw = s[6, i]
-        ty = s[7, i]
-        dty = s[8, i]
-        e = c[0, i]
-        a = c[1, i]
-        ii = c[2, i]
-        ip = c[3, i]
-        i4 = c[4, i]
-        if finite_strain:
-            sn = math.sin(tx)
-            cs = math.cos(tx)
-            p = dv * dv + dw * dw
-            s_t = dtz * (dv * sn - dw * cs) - dty * (dv * cs + dw * sn)
-            dtx2 = dtx * dtx
-            out_g[0, i] = e * (0.5 * a * p + 0.5 * ip * dtx2)
-            out_g[1, i] = e * ii * dtx * (dtz * (dv * cs + dw * sn) + dty * (dv * sn - dw * cs))
-            out_g[2, i] = e * (
-                ip * dtx * (c[6, i] + du) + ip * dtx * p + 0.5 * i4 * dtx2 * dtx + ii * s_t
-            )
-            out_g[3, i] = e * (
-                a * du * dv + 0.5 * a * p * dv + ip * dtx2 * dv + ii * dtx * (dtz * sn - dty * cs)
-            )
-            out_g[4, i] = e * ii * dtx * (dv * sn - dw * cs)
-            out_g[5, i] = e * (
-                a * du * dw + 0.5 * a * p * dw + ip * dtx2 * dw - ii * dtx * (dtz * cs + dty * sn)
-            )
-            out_g[6, i] = -e * ii * dtx * (dv * cs + dw * sn)
-        else:
-            for k in range(7):
-                out_g[k, i] = 0.0
-        if gyroscopic:
-            rip = c[5, i] * ip
-            txd = s[9, i]
-            txdd = s[12, i]
-            out_h[0, i] = -0.5 * rip * (tz * s[14, i] - ty * s[13, i])
-            out_h[1, i] = -rip * (txd * s[10, i] + 0.5 * txdd * tz)
-            out_h[2, i] = rip * (txd * s[11, i] + 0.5 * txdd * ty)
-        else:
-            out_h[0, i] = 0.0
-            out_h[1, i] = 0.0
-            out_h[2, i] = 0.0
+    t_du, t_tx, t_dtx, t_dv, t_tz, t_dtz, t_dw, t_ty, t_dty = tab
+    finite_strain, gyroscopic, impacts = flags[0], flags[1], flags[2]
+    fa[:] = 0.0
+    ft[:] = 0.0
+    fy[:] = 0.0
+    fz[:] = 0.0
+    n_el, n_g = wts.shape
+    if finite_strain or gyroscopic:
+        for e in range(n_el):
+            for g in range(n_g):
+                du = t_du[e, g, 0] * ua[e, 0] + t_du[e, g, 1] * ua[e + 1, 0]
+                tx = t_tx[e, g, 0] * ut[e, 0] + t_tx[e, g, 1] * ut[e + 1, 0]
+                dtx = t_dtx[e, g, 0] * ut[e, 0] + t_dtx[e, g, 1] * ut[e + 1, 0]
+                txd = t_tx[e, g, 0] * ut[e, 1] + t_tx[e, g, 1] * ut[e + 1, 1]
+                txdd = t_tx[e, g, 0] * ut[e, 2] + t_tx[e, g, 1] * ut[e + 1, 2]
+                dv = tz = dtz = tzd = tzdd = 0.0
+                dw = ty = dty = tyd = tydd = 0.0
+                for j in range(4):
+                    r = 2 * e + j
+                    dv += t_dv[e, g, j] * uy[r, 0]
+                    tz += t_tz[e, g, j] * uy[r, 0]
+                    dtz += t_dtz[e, g, j] * uy[r, 0]
+                    tzd += t_tz[e, g, j] * uy[r, 1]
+                    tzdd += t_tz[e, g, j] * uy[r, 2]
+                    dw += t_dw[e, g, j] * uz[r, 0]
+                    ty += t_ty[e, g, j] * uz[r, 0]
+                    dty += t_dty[e, g, j] * uz[r, 0]
+                    tyd += t_ty[e, g, j] * uz[r, 1]
+                    tydd += t_ty[e, g, j] * uz[r, 2]
+                em = consts[0, e]
+                a = consts[1, e]
+                ii = consts[2, e]
+                ip = consts[3, e]
+                i4 = consts[4, e]
+                wgt = wts[e, g]
+                g_du = g_tx = g_dtx = g_dv = g_dtz = g_dw = g_dty = 0.0
+                h_tx = h_ty = h_tz = 0.0
+                if finite_strain:
+                    sn = math.sin(tx)
+                    cs = math.cos(tx)
+                    p = dv * dv + dw * dw
+                    s_t = dtz * (dv * sn - dw * cs) - dty * (dv * cs + dw * sn)
+                    dtx2 = dtx * dtx
+                    us = consts[6 + g, e]
+                    g_du = em * (0.5 * a * p + 0.5 * ip * dtx2)
+                    g_tx = em * ii * dtx * (dtz * (dv * cs + dw * sn) + dty * (dv * sn - dw * cs))
+                    g_dtx = em * (
+                        ip * dtx * (us + du) + ip * dtx * p + 0.5 * i4 * dtx2 * dtx + ii * s_t
+                    )
+                    g_dv = em * (
+                        a * du * dv
+                        + 0.5 * a * p * dv
+                        + ip * dtx2 * dv
+                        + ii * dtx * (dtz * sn - dty * cs)
+                    )
+                    g_dtz = em * ii * dtx * (dv * sn - dw * cs)
+                    g_dw = em * (
+                        a * du * dw
+                        + 0.5 * a * p * dw
+                        + ip * dtx2 * dw
+                        - ii * dtx * (dtz * cs + dty * sn)
+                    )
+                    g_dty = -em * ii * dtx * (dv * cs + dw * sn)
+                if gyroscopic:
+                    rip = consts[5, e] * ip
+                    h_tx = -0.5 * rip * (tz * tydd - ty * tzdd)
+                    h_ty = -rip * (txd * tzd + 0.5 * txdd * tz)
+                    h_tz = rip * (txd * tyd + 0.5 * txdd * ty)
+                for k in range(2):
+                    fa[e + k] -= wgt * g_du * t_du[e, g, k]
+                    ft[e + k] += wgt * ((h_tx - g_tx) * t_tx[e, g, k] - g_dtx * t_dtx[e, g, k])
+                for j in range(4):
+                    r = 2 * e + j
+                    fy[r] += wgt * (
+                        -g_dv * t_dv[e, g, j] + h_tz * t_tz[e, g, j] - g_dtz * t_dtz[e, g, j]
+                    )
+                    fz[r] += wgt * (
+                        -g_dw * t_dw[e, g, j] + h_ty * t_ty[e, g, j] - g_dty * t_dty[e, g, j]
+                    )
+    k_ip, mu, eps = contact_par[0], contact_par[1], contact_par[2]
+    for i in range(ua.shape[0]):
+        touching[i] = False
+        if not lat_free[i]:
+            continue
+        vy = uy[2 * i, 0]
+        wz = uz[2 * i, 0]
+        r = math.sqrt(vy * vy + wz * wz)
+        pen = r - gap[i]
+        if pen > 0.0:
+            touching[i] = True
+            if impacts:
+                fn = k_ip * pen
+                fy[2 * i] -= fn * vy / r
+                fz[2 * i] -= fn * wz / r
+                txd = ut[i, 1]
+                ft[i] -= mu * fn * radius[i] * txd / math.sqrt(txd * txd + eps * eps)
 
 
 @njit(cache=True)
-def _strain_energy(s, c, w):
-    """Higher-order strain energy (J) with the same quadrature (for consistency tests)."""
+def modal_forces(
+    q, v, acc, fam, tab, consts, wts, gap, radius, lat_free, contact_par, flags, work, touching
+):
+    """Reduced nonlinear force (n,) for generalized displacement, velocity, acceleration.
+
+    ``fam`` = (ia, it, iy, iz, phia, phit, phiy, phiz): column indices of each family and the
+    nodal mode blocks; ``work`` = (fa, ft, fy, fz) scratch arrays.
+    """
+    ia, it, iy, iz, phia, phit, phiy, phiz = fam
+    fa, ft, fy, fz = work
+
+    def nodal(cols, phib):
+        m = np.empty((cols.size, 3))
+        for k in range(cols.size):
+            m[k, 0] = q[cols[k]]
+            m[k, 1] = v[cols[k]]
+            m[k, 2] = acc[cols[k]]
+        return phib @ m
+
+    ua = nodal(ia, phia)
+    ut = nodal(it, phit)
+    uy = nodal(iy, phiy)
+    uz = nodal(iz, phiz)
+    nodal_forces(
+        ua,
+        ut,
+        uy,
+        uz,
+        tab,
+        consts,
+        wts,
+        gap,
+        radius,
+        lat_free,
+        contact_par,
+        flags,
+        fa,
+        ft,
+        fy,
+        fz,
+        touching,
+    )
+    f = np.zeros(q.size)
+    f[ia] = phia.T @ fa
+    f[it] = phit.T @ ft
+    f[iy] = phiy.T @ fy
+    f[iz] = phiz.T @ fz
+    return f
+
+
+@njit(cache=True)
+def _strain_energy(q, fam, tab, consts, wts):
+    ia, it, iy, iz, phia, phit, phiy, phiz = fam
+    t_du, t_tx, t_dtx, t_dv, t_tz, t_dtz, t_dw, t_ty, t_dty = tab
+    ua = phia @ q[ia]
+    ut = phit @ q[it]
+    uy = phiy @ q[iy]
+    uz = phiz @ q[iz]
     total = 0.0
-    for i in range(s.shape[1]):
-        du, tx, dtx, dv, dtz, dw, dty = s[0, i], s[1, i], s[2, i], s[3, i], s[5, i], s[6, i], s[8, i]
-        e, a, ii, ip, i4 = c[0, i], c[1, i], c[2, i], c[3, i], c[4, i]
-        p = dv * dv + dw * dw
-        s_t = dtz * (dv * math.sin(tx) - dw * math.cos(tx)) - dty * (
-            dv * math.cos(tx) + dw * math.sin(tx)
-        )
-        u = e * (
-            0.5 * a * du * p
-            + a * p * p / 8.0
-            + 0.5 * ip * dtx * dtx * (c[6, i] + du)
-            + 0.5 * ip * dtx * dtx * p
-            + i4 * dtx**4 / 8.0
-            + ii * dtx * s_t
-        )
-        total += w[i] * u
+    n_el, n_g = wts.shape
+    for e in range(n_el):
+        for g in range(n_g):
+            du = t_du[e, g, 0] * ua[e] + t_du[e, g, 1] * ua[e + 1]
+            tx = t_tx[e, g, 0] * ut[e] + t_tx[e, g, 1] * ut[e + 1]
+            dtx = t_dtx[e, g, 0] * ut[e] + t_dtx[e, g, 1] * ut[e + 1]
+            dv = dtz = dw = dty = 0.0
+            for j in range(4):
+                dv += t_dv[e, g, j] * uy[2 * e + j]
+                dtz += t_dtz[e, g, j] * uy[2 * e + j]
+                dw += t_dw[e, g, j] * uz[2 * e + j]
+                dty += t_dty[e, g, j] * uz[2 * e + j]
+            em, a, ii, ip, i4 = (
+                consts[0, e],
+                consts[1, e],
+                consts[2, e],
+                consts[3, e],
+                consts[4, e],
+            )
+            p = dv * dv + dw * dw
+            s_t = dtz * (dv * math.sin(tx) - dw * math.cos(tx)) - dty * (
+                dv * math.cos(tx) + dw * math.sin(tx)
+            )
+            dens = em * (
+                0.5 * a * du * p
+                + a * p * p / 8.0
+                + 0.5 * ip * dtx * dtx * (consts[6 + g, e] + du)
+                + 0.5 * ip * dtx * dtx * p
+                + i4 * dtx**4 / 8.0
+                + ii * dtx * s_t
+            )
+            total += wts[e, g] * dens
     return total
 
 
-def _columns(op: np.ndarray) -> np.ndarray:
-    return np.flatnonzero(np.any(op != 0.0, axis=0))
-
-
-@dataclass
-class _Group:
-    cols: np.ndarray  # generalized coordinates the group's fields depend on
-    op: np.ndarray  # (k * n_gp, len(cols)) stacked field operators
-
-
 class NonlinearForces:
-    """Evaluates the reduced nonlinear force vector Phi^T f_NL(Phi q, Phi v, Phi a)."""
+    """Compiled-kernel data for Phi^T f_NL(Phi q, Phi v, Phi a) of one modal basis."""
 
     def __init__(self, config: Config, basis) -> None:
         model = basis.model
         phi = basis.phi
-        g = model.gauss
-        n_el, n_g, _ = g.N['u'].shape
-        self.n_gp = n_el * n_g
-        self.weights = np.ascontiguousarray(g.weights.reshape(-1))
-        self.n = phi.shape[1]
-        pe = phi[g.dofs]  # (n_el, 12, n)
+        gauss = model.gauss
+        n_nodes = len(model.x)
+        nodes = np.arange(n_nodes)
+        fam = basis.family
+        plane = basis.plane
 
-        def op(table, f):
-            return np.einsum('egk,ekm->egm', table[f], pe).reshape(self.n_gp, self.n)
+        def cols(mask):
+            return np.ascontiguousarray(np.flatnonzero(mask), dtype=np.int64)
 
-        fields = {
-            'du': op(g.dN, 'u'), 'tx': op(g.N, 'tx'), 'dtx': op(g.dN, 'tx'),
-            'dv': op(g.dN, 'v'), 'tz': op(g.N, 'tz'), 'dtz': op(g.dN, 'tz'),
-            'dw': op(g.dN, 'w'), 'ty': op(g.N, 'ty'), 'dty': op(g.dN, 'ty'),
-        }
-        layout = {'a': ('du',), 't': ('tx', 'dtx'), 'y': ('dv', 'tz', 'dtz'),
-                  'z': ('dw', 'ty', 'dty')}
-        self.groups = {}
-        for name, names in layout.items():
-            stacked = np.vstack([fields[f] for f in names])
-            cols = _columns(stacked)
-            self.groups[name] = _Group(cols, np.ascontiguousarray(stacked[:, cols]))
+        ia = cols(fam == "axial")
+        it = cols(fam == "torsional")
+        iy = cols((fam == "lateral") & (plane == "y"))
+        iz = cols((fam == "lateral") & (plane == "z"))
+        rows_y = np.ravel(np.column_stack([6 * nodes + V, 6 * nodes + TZ]))
+        rows_z = np.ravel(np.column_stack([6 * nodes + W, 6 * nodes + TY]))
 
-        def per_gp(v):
-            return np.repeat(np.asarray(v, dtype=float), n_g)
+        def block(rows, c):
+            return np.ascontiguousarray(phi[np.ix_(rows, c)])
 
-        e = per_gp(model.E)
-        a = per_gp(model.A)
+        self.fam = (
+            ia,
+            it,
+            iy,
+            iz,
+            block(6 * nodes + U, ia),
+            block(6 * nodes + TX, it),
+            block(rows_y, iy),
+            block(rows_z, iz),
+        )
+
+        def table(kind, f, local):
+            return np.ascontiguousarray(getattr(gauss, kind)[f][:, :, local])
+
+        self.tab = (
+            table("dN", "u", LOCAL_U),
+            table("N", "tx", LOCAL_TX),
+            table("dN", "tx", LOCAL_TX),
+            table("dN", "v", LOCAL_Y),
+            table("N", "tz", LOCAL_Y),
+            table("dN", "tz", LOCAL_Y),
+            table("dN", "w", LOCAL_Z),
+            table("N", "ty", LOCAL_Z),
+            table("dN", "ty", LOCAL_Z),
+        )
+        self.weights = np.ascontiguousarray(gauss.weights)
+        e_a = np.asarray(model.E) * np.asarray(model.A)
+        strain = np.asarray(model.tension) / e_a[:, None]  # (n_el, n_g) u_S' at Gauss points
         self.consts = np.ascontiguousarray(
-            np.vstack([
-                e, a, per_gp(model.I), per_gp(model.Ip), per_gp(model.I4), per_gp(model.rho),
-                model.tension.reshape(-1) / (e * a),
-            ])
+            np.vstack([model.E, model.A, model.I, model.Ip, model.I4, model.rho, strain.T])
         )
         phys = config.physics
-        self.finite_strain = bool(phys.finite_strain and phys.lateral)
-        self.gyroscopic = bool(phys.gyroscopic and phys.lateral)
-        self.active = self.finite_strain or self.gyroscopic
-        self._s = np.zeros((15, self.n_gp))
-        self._g = np.zeros((7, self.n_gp))
-        self._h = np.zeros((3, self.n_gp))
+        lateral = phys.lateral and iy.size > 0
+        self.flags = np.array(
+            [
+                phys.finite_strain and lateral,
+                phys.gyroscopic and lateral,
+                phys.impacts and lateral and config.contact.stiffness > 0.0,
+            ]
+        )
+        self.radius = _node_outer_radius(model)
+        self.gap = config.geometry.borehole_diameter / 2.0 - self.radius
+        self.lat_free = np.ascontiguousarray(model.free[6 * nodes + V])
+        self.contact_par = np.array(
+            [config.contact.stiffness, config.contact.friction, config.contact.smoothing_speed]
+        )
+        self.n = phi.shape[1]
+        self.work = (
+            np.zeros(n_nodes),
+            np.zeros(n_nodes),
+            np.zeros(2 * n_nodes),
+            np.zeros(2 * n_nodes),
+        )
+        self.node_v = np.ascontiguousarray(phi[6 * nodes + V])
+        self.node_w = np.ascontiguousarray(phi[6 * nodes + W])
 
-        # Contact at the laterally free nodes.
-        n_nodes = len(model.x)
-        free_nodes = np.array([model.free[6 * i + V] for i in range(n_nodes)])
-        self._free_node = free_nodes
-        self.impacts = bool(phys.impacts and phys.lateral and config.contact.stiffness > 0.0)
-        self.gap = model.gap if hasattr(model, 'gap') else _node_gaps(config, model)
-        self.k_ip = config.contact.stiffness
-        self.mu = config.contact.friction
-        self.eps = config.contact.smoothing_speed
-        nodes = np.arange(n_nodes)
-        self.node_v = phi[6 * nodes + V]  # (n_nodes, n)
-        self.node_w = phi[6 * nodes + W]
-        self.node_tx = phi[6 * nodes + TX]
-        self.node_radius = _node_outer_radius(model)
+    def args(self) -> tuple:
+        """Arguments of ``modal_forces`` after (q, v, acc)."""
+        return (
+            self.fam,
+            self.tab,
+            self.consts,
+            self.weights,
+            self.gap,
+            self.radius,
+            self.lat_free,
+            self.contact_par,
+            self.flags,
+            self.work,
+        )
 
-    def fields(self, q: np.ndarray, v: np.ndarray, acc: np.ndarray) -> np.ndarray:
-        """Field values at the Gauss points (15, n_gp), rows as in ``_pointwise``."""
-        s = self._s
-        m = self.n_gp
-        ga, gt, gy, gz = (self.groups[k] for k in 'atyz')
-        s[0] = ga.op @ q[ga.cols]
-        tq = gt.op @ np.stack([q[gt.cols], v[gt.cols], acc[gt.cols]], axis=1)
-        s[1], s[2] = tq[:m, 0], tq[m:, 0]
-        s[9], s[12] = tq[:m, 1], tq[:m, 2]
-        if len(gy.cols):
-            yq = gy.op @ np.stack([q[gy.cols], v[gy.cols], acc[gy.cols]], axis=1)
-            zq = gz.op @ np.stack([q[gz.cols], v[gz.cols], acc[gz.cols]], axis=1)
-            s[3], s[4], s[5] = yq[:m, 0], yq[m : 2 * m, 0], yq[2 * m :, 0]
-            s[10], s[13] = yq[m : 2 * m, 1], yq[m : 2 * m, 2]
-            s[6], s[7], s[8] = zq[:m, 0], zq[m : 2 * m, 0], zq[2 * m :, 0]
-            s[11], s[14] = zq[m : 2 * m, 1], zq[m : 2 * m, 2]
-        return s
-
-    def beam(self, q: np.ndarray, v: np.ndarray, acc: np.ndarray) -> np.ndarray:
-        """Reduced finite-strain + gyroscopic force (n,)."""
-        f = np.zeros(self.n)
-        if not self.active:
-            return f
-        s = self.fields(q, v, acc)
-        _pointwise(s, self.consts, self._g, self._h, self.finite_strain, self.gyroscopic)
-        wg = self._g * self.weights
-        wh = self._h * self.weights
-        ga, gt, gy, gz = (self.groups[k] for k in 'atyz')
-        f[ga.cols] -= ga.op.T @ wg[0]
-        f[gt.cols] += gt.op.T @ np.concatenate([wh[0] - wg[1], -wg[2]])
-        f[gy.cols] += gy.op.T @ np.concatenate([-wg[3], wh[2], -wg[4]])
-        f[gz.cols] += gz.op.T @ np.concatenate([-wg[5], wh[1], -wg[6]])
-        return f
+    def evaluate(self, q: np.ndarray, v: np.ndarray, acc: np.ndarray):
+        """Reduced nonlinear force (n,) and per-node contact flags."""
+        touching = np.zeros(len(self.gap), dtype=np.bool_)
+        f = modal_forces(
+            np.ascontiguousarray(q, dtype=float),
+            np.ascontiguousarray(v, float),
+            np.ascontiguousarray(acc, float),
+            *self.args(),
+            touching,
+        )
+        return f, touching
 
     def strain_energy(self, q: np.ndarray) -> float:
-        """Higher-order strain energy (J) of the configuration q (for checks)."""
-        z = np.zeros_like(q)
-        s = self.fields(q, z, z)
-        return float(_strain_energy(s, self.consts, self.weights))
-
-    def contact(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Reduced impact/rubbing force (n,) and the per-node contact flags."""
-        yv = self.node_v @ q
-        zw = self.node_w @ q
-        r = np.hypot(yv, zw)
-        pen = r - self.gap
-        touching = (pen > 0.0) & self._free_node
-        f = np.zeros(self.n)
-        if not (self.impacts and touching.any()):
-            return f, touching
-        idx = np.flatnonzero(touching)
-        fn = self.k_ip * pen[idx]
-        fy = -fn * yv[idx] / r[idx]
-        fz = -fn * zw[idx] / r[idx]
-        txd = self.node_tx[idx] @ v
-        torque = -self.mu * fn * self.node_radius[idx] * txd / np.sqrt(txd**2 + self.eps**2)
-        f += self.node_v[idx].T @ fy + self.node_w[idx].T @ fz + self.node_tx[idx].T @ torque
-        return f, touching
+        """Higher-order strain energy (J) at generalized displacement q, same quadrature."""
+        return float(
+            _strain_energy(
+                np.ascontiguousarray(q, dtype=float), self.fam, self.tab, self.consts, self.weights
+            )
+        )
 
 
 def _node_outer_radius(model) -> np.ndarray:
+    """Outer radius (m) at each node: the larger of the adjacent elements'."""
     do = np.asarray(model.Do, dtype=float)
     r = np.empty(len(model.x))
-    r[:-1] = do / 2.0
+    r[0] = do[0] / 2.0
     r[-1] = do[-1] / 2.0
     r[1:-1] = np.maximum(do[:-1], do[1:]) / 2.0
     return r
-
-
-def _node_gaps(config: Config, model) -> np.ndarray:
-    return config.geometry.borehole_diameter / 2.0 - _node_outer_radius(model)

@@ -1,13 +1,21 @@
-"""Implicit Newmark step with a predictor and a fixed point, on the reduced model.
+"""Implicit Newmark steps with a predictor and a fixed point, on the reduced model (compiled).
 
-Per step: S q_{n+1} = h_n + f_NL(q, v, a) + B F_bit + b lambda, with b^T q_{n+1} = theta_top
-(imposed top rotation, Lagrange multiplier lambda = top torque), S = K_r + M_r/(beta dt^2)
-+ gamma C_r/(beta dt) constant and inverted once per dt. The constrained solution operator is
-q = P r + c theta. The stiff bit-rock forces act on two physical DOFs (bit u and theta_x): their
-effect on the bit velocities is the 2x2 compliance W = gamma/(beta dt) B^T P B, so at every
-fixed-point iteration the bit law is solved exactly (bitrock.solve_on_bottom) for the current
-other forces; the fixed point then only iterates on the weak nonlinear forces (finite strain,
-gyroscopic, contact), whose contraction factor is small at the step sizes used.
+Per step: S q_{n+1} = h_n + f_NL(q, v, a) + B F_bit + b lambda with b^T q_{n+1} = theta_top
+(imposed top rotation; the Lagrange multiplier lambda is the top torque), where
+S = K_r + M_r/(beta dt^2) + gamma C_r/(beta dt) is constant and inverted once per dt. The
+constrained solution is q = P r + c theta.
+
+The stiff bit-rock forces act on two physical DOFs (bit u and theta_x). Their effect on the bit
+velocities is the constant 2x2 compliance W = gamma/(beta dt) B^T P B, so at every fixed-point
+iteration the bit law is solved exactly for the current other forces (bitrock.solve_on_bottom,
+a Newton in (w, WOB) that stays finite at stall and backward rotation). The fixed point then
+iterates only on the weak forces (finite strain, gyroscopic, contact), whose contraction factor
+is small at the step sizes used, instead of on the 1/(a2 Z^2) damper that makes a plain fixed
+point diverge when the bit stalls.
+
+State vector ``st`` (float64): 0 time, 1 theta_top, 2 top_speed, 3 setpoint, 4 on_bottom,
+5 hole, 6 w guess, 7 WOB_m guess, 8 WOB, 9 TOB, 10 top torque, 11 iterations of the last step,
+12 iterations in total, 13 most iterations in a step, 14 steps.
 """
 
 from __future__ import annotations
@@ -15,8 +23,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
-from drillstring_ros import bitrock
+from drillstring_ros.bitrock import solve_on_bottom
+from drillstring_ros.forces import modal_forces
+
+N_STATE = 15
+BIT_TOL = 1.0e-9
+BIT_MAX_ITER = 60
 
 
 @dataclass(frozen=True)
@@ -24,14 +38,16 @@ class StepOperators:
     """Constant matrices of a Newmark step of size ``dt`` (s)."""
 
     dt: float
-    a0: float  # 1/(beta dt^2)
-    a1: float  # gamma/(beta dt)
+    coef: np.ndarray  # (a0, a1, beta, gamma, inv_bs)
     P: np.ndarray  # (n, n) constrained solution operator
     c: np.ndarray  # (n,) response to the imposed top rotation
     PB: np.ndarray  # (n, 2) response to unit bit forces
     Wb: np.ndarray  # (2, 2) bit velocity compliance
-    r_top: np.ndarray  # (n,) row giving the multiplier: lambda = theta/bs - r_top . rhs
-    inv_bs: float
+    r_top: np.ndarray  # (n,) lambda = theta inv_bs - r_top . rhs
+
+    def args(self) -> tuple:
+        """Arguments of ``run_steps`` for these operators."""
+        return (self.coef, self.P, self.c, self.PB, self.Wb, self.r_top)
 
 
 def step_operators(Mr, Cr, Kr, B, b, dt: float, beta: float, gamma: float) -> StepOperators:
@@ -43,131 +59,155 @@ def step_operators(Mr, Cr, Kr, B, b, dt: float, beta: float, gamma: float) -> St
     s = Si @ b
     bs = float(b @ s)
     r_top = (b @ Si) / bs
-    P = Si - np.outer(s, r_top)
-    c = s / bs
-    PB = P @ B
-    Wb = a1 * (B.T @ PB)
-    return StepOperators(dt, a0, a1, P, c, PB, Wb, r_top, 1.0 / bs)
+    P = np.ascontiguousarray(Si - np.outer(s, r_top))
+    PB = np.ascontiguousarray(P @ B)
+    Wb = np.ascontiguousarray(a1 * (B.T @ PB))
+    coef = np.array([a0, a1, beta, gamma, 1.0 / bs])
+    return StepOperators(
+        dt, coef, P, np.ascontiguousarray(s / bs), PB, Wb, np.ascontiguousarray(r_top)
+    )
 
 
-@dataclass
-class BitState:
-    """Bit contact state carried across steps."""
+@njit(cache=True)
+def _bit_forces(x0, bq0, Wb, a1, on_bottom, hole, wob0, law_p, law_g, w_guess, wob_guess):
+    """Bit forces (F_u, F_theta) for bit velocity offsets x0; handles lift-off and landing.
 
-    on_bottom: bool
-    hole: float  # m, deepest bit displacement reached (hole bottom)
-    w: float  # rad/s, last bit speed (Newton guess)
-    wob_m: float  # N, last mean-law WOB (Newton guess)
+    Off bottom the bit flies free (only the static compensation WOB0 acts) until its
+    displacement at the end of the step reaches the hole bottom again. Returns
+    (ok, F_u, F_theta, WOB, TOB, on_bottom, w_guess, wob_guess).
+    """
+    if not on_bottom:
+        u_next = bq0[0] + Wb[0, 0] * wob0 / a1
+        if u_next < hole:
+            return True, wob0, 0.0, 0.0, 0.0, False, x0[1] + Wb[1, 0] * wob0, wob_guess
+    ok, rop, w, wob_r, tob_r, wob_m, _ = solve_on_bottom(
+        x0[0], x0[1], Wb, wob0, law_p, law_g, w_guess, wob_guess, BIT_TOL, BIT_MAX_ITER
+    )
+    if not ok:
+        return False, wob0, 0.0, 0.0, 0.0, on_bottom, w_guess, wob_guess
+    if wob_r <= 0.0:
+        return True, wob0, 0.0, 0.0, 0.0, False, x0[1] + Wb[1, 0] * wob0, wob_guess
+    return True, wob0 - wob_r, -tob_r, wob_r, tob_r, True, w, wob_m
 
 
-@dataclass
-class StepResult:
-    q: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
-    wob: float
-    tob: float
-    top_torque: float
-    contact: np.ndarray
-    iterations: int
-    converged: bool
+@njit(cache=True)
+def run_steps(
+    n_steps,
+    dt,
+    q,
+    v,
+    a,
+    st,
+    touching,
+    Mr,
+    Cr,
+    B,
+    b,
+    coef,
+    P,
+    c,
+    PB,
+    Wb,
+    r_top,
+    max_accel,
+    wob0,
+    law_p,
+    law_g,
+    tol,
+    max_iter,
+    fargs,
+):
+    """Advance up to ``n_steps`` steps of size dt in place; returns the number of good steps.
 
-
-class Newmark:
-    """The fixed-point Newmark step of the reduced model."""
-
-    def __init__(self, Mr, Cr, Kr, B, b, forces, law, wob0: float, beta: float, gamma: float,
-                 tolerance: float, max_iterations: int) -> None:
-        self.Mr, self.Cr, self.Kr = Mr, Cr, Kr
-        self.B, self.b = B, b
-        self.forces = forces
-        self.law = law
-        self.wob0 = wob0
-        self.beta, self.gamma = beta, gamma
-        self.tol = tolerance
-        self.max_iter = max_iterations
-        self._ops: dict[float, StepOperators] = {}
-
-    def operators(self, dt: float) -> StepOperators:
-        """Operators for step ``dt``, built on first use."""
-        ops = self._ops.get(dt)
-        if ops is None:
-            ops = step_operators(self.Mr, self.Cr, self.Kr, self.B, self.b, dt, self.beta,
-                                 self.gamma)
-            self._ops[dt] = ops
-        return ops
-
-    def nonlinear(self, q, v, a):
-        """Reduced weak nonlinear forces and contact flags."""
-        f = self.forces.beam(q, v, a)
-        fc, touching = self.forces.contact(q, v)
-        return f + fc, touching
-
-    def step(self, q, v, a, theta_next: float, bit: BitState, dt: float) -> StepResult:
-        """One step of size dt from (q, v, a); ``bit`` is updated in place only on success."""
-        ops = self.operators(dt)
-        beta, gamma = self.beta, self.gamma
+    A step whose fixed point does not converge in ``max_iter`` iterations (or whose bit solve
+    fails) is not applied: the state stays at the last good step and the count is returned.
+    """
+    fam, tab, consts, wts, gap, radius, lat_free, contact_par, flags, work = fargs
+    a0, a1, beta, gamma, inv_bs = coef[0], coef[1], coef[2], coef[3], coef[4]
+    bt = np.ascontiguousarray(B.T)
+    tmp_touch = np.zeros(touching.size, dtype=np.bool_)
+    fb = np.zeros(2)
+    for n in range(n_steps):
+        speed = st[2]
+        amax = max_accel * dt
+        new_speed = speed + min(max(st[3] - speed, -amax), amax)
+        theta = st[1] + 0.5 * dt * (speed + new_speed)
         hist_v = (1.0 - gamma / beta) * v + dt * (1.0 - gamma / (2.0 * beta)) * a
-        hist = self.Mr @ (ops.a0 * q + v / (beta * dt) + (0.5 / beta - 1.0) * a)
-        hist += self.Cr @ (ops.a1 * q - hist_v)
-        x_hist = self.B.T @ hist_v
-        bq_n = self.B.T @ q
+        hist = Mr @ (a0 * q + v / (beta * dt) + (0.5 / beta - 1.0) * a) + Cr @ (a1 * q - hist_v)
+        x_hist = bt @ hist_v
+        bq_n = bt @ q
         qk = q + dt * v + 0.5 * dt * dt * a
-        law = self.law
-        on_bottom = bit.on_bottom
-        w_guess, wob_guess = bit.w, bit.wob_m
+        on_bottom = st[4] > 0.5
+        w_guess = st[6]
+        wob_guess = st[7]
+        wob = 0.0
+        tob = 0.0
         converged = False
-        fb = np.zeros(2)
-        wob = tob = 0.0
-        for it in range(1, self.max_iter + 1):
-            vk = ops.a1 * (qk - q) + hist_v
-            ak = ops.a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
-            f_nl, touching = self.nonlinear(qk, vk, ak)
-            rhs = hist + f_nl
-            q0 = ops.P @ rhs + ops.c * theta_next
-            x0 = ops.a1 * (self.B.T @ q0 - bq_n) + x_hist
-            fb, wob, tob, on_bottom, w_guess, wob_guess, ok = self._bit(
-                x0, self.B.T @ q0, ops, bit, w_guess, wob_guess
+        rhs = hist
+        iters = 0
+        for it in range(max_iter):
+            iters = it + 1
+            vk = a1 * (qk - q) + hist_v
+            ak = a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
+            f = modal_forces(
+                qk,
+                vk,
+                ak,
+                fam,
+                tab,
+                consts,
+                wts,
+                gap,
+                radius,
+                lat_free,
+                contact_par,
+                flags,
+                work,
+                tmp_touch,
+            )
+            rhs = hist + f
+            q0 = P @ rhs + c * theta
+            bq0 = bt @ q0
+            x0 = a1 * (bq0 - bq_n) + x_hist
+            ok, fu, ftq, wob, tob, onb, wg, wbg = _bit_forces(
+                x0, bq0, Wb, a1, st[4] > 0.5, st[5], wob0, law_p, law_g, w_guess, wob_guess
             )
             if not ok:
                 break
-            q_new = q0 + ops.PB @ fb
-            change = np.linalg.norm(q_new - qk)
-            scale = np.linalg.norm(q_new - q) + 1e-300
+            on_bottom = onb
+            w_guess = wg
+            wob_guess = wbg
+            fb[0] = fu
+            fb[1] = ftq
+            q_new = q0 + PB @ fb
+            change = np.sqrt(np.sum((q_new - qk) ** 2))
+            scale = np.sqrt(np.sum((q_new - q) ** 2)) + 1e-300
             qk = q_new
-            if change <= self.tol * scale:
+            if change <= tol * scale:
                 converged = True
                 break
-        vk = ops.a1 * (qk - q) + hist_v
-        ak = ops.a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
-        top_torque = theta_next * ops.inv_bs - ops.r_top @ (rhs + self.B @ fb)
-        if converged:
-            bq = self.B.T @ qk
-            if on_bottom:
-                bit.hole = max(bit.hole, bq[0])
-            bit.on_bottom = on_bottom
-            bit.w, bit.wob_m = w_guess, wob_guess
-        return StepResult(qk, vk, ak, wob, tob, float(top_torque), touching, it, converged)
-
-    def _bit(self, x0, bq0, ops, bit: BitState, w_guess, wob_guess):
-        """Bit forces (F_u, F_theta) for given bit velocity offsets x0; handles lift-off.
-
-        Off bottom the bit flies free (only the static compensation WOB0 acts) until its
-        displacement at the end of the step reaches the hole bottom again.
-        """
-        law = self.law
-        free = np.array([self.wob0, 0.0])
-        if not bit.on_bottom:
-            u_next = bq0[0] + ops.Wb[0] @ free / ops.a1
-            if u_next < bit.hole:
-                x = x0 + ops.Wb @ free
-                return free, 0.0, 0.0, False, x[1], wob_guess, True
-        ok, rop, w, wob_r, tob_r, wob_m, _ = bitrock.solve_on_bottom(
-            x0[0], x0[1], ops.Wb, self.wob0, law.params, law.germ, w_guess, wob_guess, 1e-9, 50
-        )
-        if not ok:
-            return free, 0.0, 0.0, True, w_guess, wob_guess, False
-        if wob_r <= 0.0:
-            x = x0 + ops.Wb @ free
-            return free, 0.0, 0.0, False, x[1], wob_guess, True
-        return np.array([self.wob0 - wob_r, -tob_r]), wob_r, tob_r, True, w, wob_m, True
+        if not converged or not np.all(np.isfinite(qk)):
+            return n
+        vk = a1 * (qk - q) + hist_v
+        ak = a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
+        top_torque = theta * inv_bs - r_top @ (rhs + B @ fb)
+        q[:] = qk
+        v[:] = vk
+        a[:] = ak
+        touching[:] = tmp_touch
+        st[0] += dt
+        st[1] = theta
+        st[2] = new_speed
+        st[4] = 1.0 if on_bottom else 0.0
+        if on_bottom:
+            st[5] = max(st[5], (bt @ qk)[0])
+        st[6] = w_guess
+        st[7] = wob_guess
+        st[8] = wob
+        st[9] = tob
+        st[10] = top_torque
+        st[11] = iters
+        st[12] += iters
+        st[13] = max(st[13], iters)
+        st[14] += 1
+    return n_steps

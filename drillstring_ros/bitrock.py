@@ -7,7 +7,8 @@ equivalently the forward form rop = Z^2 (a2 WOB - a1) + a3 w Z, finite at w = 0.
 
 Random law (MODEL_NOTES section 4): F = -L^T G L xdot with A = L^T L = diag(A11, A22),
 A11 = WOB / rop, A22 = TOB / w, so
-    WOB_r = G11 WOB + G12 sqrt(WOB TOB w / rop) chi,   TOB_r = G22 TOB + G12 sqrt(WOB TOB rop / w) chi
+    WOB_r = G11 WOB + G12 sqrt(WOB TOB w / rop) chi
+    TOB_r = G22 TOB + G12 sqrt(WOB TOB rop / w) chi
 The cross terms are singular at the border of the admissible set (rop, w, WOB, TOB > 0). Rule
 used here: they are multiplied by chi = s_u s_w, with the smooth cut-offs
 s_u = rop^2 / (rop^2 + ROP_EPS^2) (0 for rop <= 0) and s_w = w^2 / (w^2 + W_EPS^2) (0 for w <= 0):

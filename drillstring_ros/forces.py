@@ -266,10 +266,10 @@ class NonlinearForces:
         def cols(mask):
             return np.ascontiguousarray(np.flatnonzero(mask), dtype=np.int64)
 
-        ia = cols(fam == "axial")
-        it = cols(fam == "torsional")
-        iy = cols((fam == "lateral") & (plane == "y"))
-        iz = cols((fam == "lateral") & (plane == "z"))
+        ia = cols(fam == 'axial')
+        it = cols(fam == 'torsional')
+        iy = cols((fam == 'lateral') & (plane == 'y'))
+        iz = cols((fam == 'lateral') & (plane == 'z'))
         rows_y = np.ravel(np.column_stack([6 * nodes + V, 6 * nodes + TZ]))
         rows_z = np.ravel(np.column_stack([6 * nodes + W, 6 * nodes + TY]))
 
@@ -291,15 +291,15 @@ class NonlinearForces:
             return np.ascontiguousarray(getattr(gauss, kind)[f][:, :, local])
 
         self.tab = (
-            table("dN", "u", LOCAL_U),
-            table("N", "tx", LOCAL_TX),
-            table("dN", "tx", LOCAL_TX),
-            table("dN", "v", LOCAL_Y),
-            table("N", "tz", LOCAL_Y),
-            table("dN", "tz", LOCAL_Y),
-            table("dN", "w", LOCAL_Z),
-            table("N", "ty", LOCAL_Z),
-            table("dN", "ty", LOCAL_Z),
+            table('dN', 'u', LOCAL_U),
+            table('N', 'tx', LOCAL_TX),
+            table('dN', 'tx', LOCAL_TX),
+            table('dN', 'v', LOCAL_Y),
+            table('N', 'tz', LOCAL_Y),
+            table('dN', 'tz', LOCAL_Y),
+            table('dN', 'w', LOCAL_Z),
+            table('N', 'ty', LOCAL_Z),
+            table('dN', 'ty', LOCAL_Z),
         )
         self.weights = np.ascontiguousarray(gauss.weights)
         e_a = np.asarray(model.E) * np.asarray(model.A)

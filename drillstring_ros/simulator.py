@@ -10,7 +10,7 @@ import numpy as np
 
 from drillstring_ros.bitrock import BitLaw, forward_rop, mean_tob
 from drillstring_ros.config import Config
-from drillstring_ros.forces import TX, U, NonlinearForces
+from drillstring_ros.forces import TX, NonlinearForces, U
 from drillstring_ros.germ import germ_for
 from drillstring_ros.integrator import N_STATE, StepOperators, run_steps, step_operators
 from drillstring_ros.modal import modal_analysis
@@ -98,7 +98,7 @@ class Simulator:
         return ops
 
     def _initial_state(self) -> None:
-        """The paper's initial state: uniform axial speed (initial ROP) and rotation, bent column."""
+        """Paper's initial state: uniform axial speed (initial ROP) and rotation, bent string."""
         op = self.config.operation
         basis = self.basis
         phi = basis.phi
@@ -110,7 +110,7 @@ class Simulator:
         vel[TX::6] = omega0
         v = phi.T @ (self._M @ vel)
         q = np.zeros(phi.shape[1])
-        lateral_y = np.flatnonzero((basis.family == "lateral") & (basis.plane == "y"))
+        lateral_y = np.flatnonzero((basis.family == 'lateral') & (basis.plane == 'y'))
         if len(lateral_y) and op.initial_lateral_deflection > 0.0:
             k = lateral_y[np.argmin(basis.omega[lateral_y])]
             q[k] = op.initial_lateral_deflection / np.max(np.abs(phi[1::6, k]))
@@ -167,10 +167,10 @@ class Simulator:
         """Top-drive speed setpoint (rad/s); ValueError if not finite or above the limit."""
         speed = float(speed)
         if not math.isfinite(speed):
-            raise ValueError(f"top-drive setpoint must be finite, got {speed}")
+            raise ValueError(f'top-drive setpoint must be finite, got {speed}')
         if abs(speed) > self.max_top_speed:
             raise ValueError(
-                f"top-drive setpoint {speed} rad/s exceeds max_top_speed {self.max_top_speed}"
+                f'top-drive setpoint {speed} rad/s exceeds max_top_speed {self.max_top_speed}'
             )
         self._st[3] = speed
 
@@ -181,7 +181,7 @@ class Simulator:
         after MAX_HALVINGS halvings.
         """
         if not math.isfinite(until_time):
-            raise ValueError(f"until_time must be finite, got {until_time}")
+            raise ValueError(f'until_time must be finite, got {until_time}')
         if top_speed_setpoint is not None:
             self.set_setpoint(top_speed_setpoint)
         start = _time.perf_counter()
@@ -222,8 +222,8 @@ class Simulator:
             if remaining:
                 if depth >= MAX_HALVINGS:
                     raise SolverError(
-                        f"step at t = {self.time:.6f} s did not converge with dt = {dt:.3g} s "
-                        f"after {MAX_HALVINGS} halvings"
+                        f'step at t = {self.time:.6f} s did not converge with dt = {dt:.3g} s '
+                        f'after {MAX_HALVINGS} halvings'
                     )
                 self._halvings += 1
                 self._run(2, 0.5 * dt, depth + 1)

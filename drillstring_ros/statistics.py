@@ -53,6 +53,17 @@ class RecordSpec:
                 f'fewer than 8 samples of {self.sample_dt} s'
             )
 
+    @classmethod
+    def for_duration(cls, duration: float, sample_dt: float = 0.01) -> RecordSpec:
+        """The paper's layout scaled to ``duration`` s: transient min(5 s, 30 %), window 6-9 s
+        when it fits, else the last 3 s (or the whole stationary part)."""
+        transient = min(5.0, 0.3 * duration)
+        if duration >= 9.0:
+            window = (6.0, 9.0)
+        else:
+            window = (max(transient, duration - 3.0), duration)
+        return cls(duration=duration, sample_dt=sample_dt, transient=transient, window=window)
+
     @property
     def n_samples(self) -> int:
         """Samples recorded at t = k sample_dt, k = 0..n_samples-1."""

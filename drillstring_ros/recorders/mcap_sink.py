@@ -1,0 +1,368 @@
+"""MCAP recorder: the published stream as a ROS 2 bag (profile ``ros2``, ``ros2msg``, ``cdr``).
+
+Messages are CDR-encoded by ``mcap_ros2``'s dynamic encoder from our own schema texts, so no
+rclpy is needed. Log and publish times are simulation time in ns. Chunks are zstd-compressed
+and flushed to the file at least every ``flush_interval`` s of wall time, so a killed process
+leaves a file readable up to its last flush; ``close()`` writes the summary and indexes.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import yaml
+from mcap.writer import CompressionType, Writer
+from mcap_ros2._dynamic import serialize_dynamic
+
+from drillstring_ros.recorders import DiagnosticValues, RunInfo
+from drillstring_ros.recorders import schemas as sc
+from drillstring_ros.sample import Sample
+
+# RMW_DURATION_INFINITE as rosbag2 Jazzy writes it.
+INFINITE = {'sec': 9223372036, 'nsec': 854775807}
+METADATA_NAME = 'drillstring'
+DIAGNOSTIC_NAME = 'drillstring_sim'
+
+
+def _recording(method: Callable) -> Callable:
+    """Run a sink operation under the lock; an exception becomes ``sink.error`` (never raised).
+
+    Skipped when the sink failed, is closed, or (except ``start``) was not started. Flushes the
+    chunk in progress when ``flush_interval`` of wall time has passed since the last flush, and
+    performs a close requested while the operation was running.
+    """
+
+    @functools.wraps(method)
+    def run(self: McapSink, *args, **kwargs) -> None:
+        with self._lock:
+            if self.error is not None or self._closed:
+                return
+            if self._writer is None and method.__name__ != 'start':
+                return
+            self._busy += 1
+            try:
+                method(self, *args, **kwargs)
+                if time.monotonic() - self._last_flush >= self.flush_interval:
+                    self._flush()
+            except Exception as exc:  # noqa: BLE001 (disk full, bad path, ...: never raise)
+                self._fail(exc)
+            finally:
+                self._busy -= 1
+            pending = self._close_pending and not self._busy
+        if pending:
+            self._close_pending = False
+            self.close()
+
+    return run
+
+
+def qos_yaml(topic: sc.Topic) -> str:
+    """``offered_qos_profiles`` of a channel, in rosbag2 Jazzy's YAML (metadata version 9).
+
+    As rosbag2 records a publisher found by discovery: history is not exchanged by DDS
+    (``unknown``, depth 0), durations are infinite.
+    """
+    profile = {
+        'history': 'unknown',
+        'depth': 0,
+        'reliability': 'reliable' if topic.reliable else 'best_effort',
+        'durability': 'transient_local' if topic.transient_local else 'volatile',
+        'deadline': dict(INFINITE),
+        'lifespan': dict(INFINITE),
+        'liveliness': 'automatic',
+        'liveliness_lease_duration': dict(INFINITE),
+        'avoid_ros_namespace_conventions': False,
+    }
+    return yaml.safe_dump([profile], sort_keys=False).rstrip('\n')
+
+
+def stamp_ns(t: float) -> int:
+    """Simulation time (s) as integer ns."""
+    return int(round(t * 1e9))
+
+
+def ros_time(ns: int) -> dict:
+    """builtin_interfaces/Time of a time in ns."""
+    sec, nanosec = divmod(ns, 1_000_000_000)
+    return {'sec': sec, 'nanosec': nanosec}
+
+
+def format_value(value: float | str) -> str:
+    """A diagnostic value as the KeyValue string (floats round-trip exactly)."""
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+class McapSink:
+    """Records bit/top-drive states, lateral displacements, commands, clock and diagnostics.
+
+    ``clock`` writes one ``/clock`` message per sample (as the node publishes it).
+    ``error`` holds the first I/O failure; from then on nothing more is written.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        clock: bool = True,
+        flush_interval: float = 0.5,
+        chunk_size: int = 1 << 20,
+    ) -> None:
+        self.path = Path(path)
+        self.clock = clock
+        self.flush_interval = flush_interval
+        self.chunk_size = chunk_size
+        self.error: str | None = None
+        self.counts: dict[str, int] = {t.name: 0 for t in sc.TOPICS}
+        self._lock = threading.RLock()
+        self._busy = 0
+        self._close_pending = False
+        self._closed = False
+        self._file = None
+        self._writer: Writer | None = None
+        self._channels: dict[str, int] = {}
+        self._encoders: dict[str, object] = {}
+        self._last_flush = 0.0
+        self._setpoint: float | None = None
+        self._first_ns: int | None = None
+        self._last_ns = 0
+        self._info: RunInfo | None = None
+
+    # --- sink protocol ---------------------------------------------------------------------
+    @_recording
+    def start(self, info: RunInfo) -> None:
+        """Open the file, write schemas, channels and the run metadata."""
+        self._info = info
+        self._file = open(self.path, 'wb')  # closed in close()
+        self._writer = Writer(
+            self._file, chunk_size=self.chunk_size, compression=CompressionType.ZSTD
+        )
+        self._writer.start(profile='ros2', library=f'drillstring_ros {info.version}')
+        for topic in sc.TOPICS:
+            text = sc.schema_text(topic.msgtype)
+            schema_id = self._writer.register_schema(topic.msgtype, 'ros2msg', text.encode())
+            self._encoders[topic.name] = serialize_dynamic(topic.msgtype, text)[topic.msgtype]
+            self._channels[topic.name] = self._writer.register_channel(
+                topic.name, 'cdr', schema_id, {'offered_qos_profiles': qos_yaml(topic)}
+            )
+        self._writer.add_metadata(METADATA_NAME, run_metadata(info))
+        self._flush()
+
+    @_recording
+    def write(self, sample: Sample, lateral: bool) -> None:
+        """Record one published sample: bit and top-drive state (+ lateral, clock, setpoint)."""
+        ns = stamp_ns(sample.time)
+        self._put(
+            sc.BIT_STATE,
+            ns,
+            {
+                'header': header(ns, sc.FRAME_BIT),
+                'speed': float(sample.bit_speed),
+                'rop': float(sample.rop),
+                'wob': float(sample.wob),
+                'torque': float(sample.torque),
+                'depth': float(sample.depth),
+                'on_bottom': bool(sample.on_bottom),
+            },
+        )
+        self._put(
+            sc.TOP_DRIVE_STATE,
+            ns,
+            {
+                'header': header(ns, sc.FRAME_TOP_DRIVE),
+                'speed': float(sample.top_speed),
+                'torque': float(sample.top_torque),
+                'hook_load': float(sample.hook_load),
+            },
+        )
+        if lateral:
+            self._put(
+                sc.LATERAL,
+                ns,
+                {
+                    'header': header(ns, sc.FRAME_STRING),
+                    'x': [float(v) for v in self._info.node_x],
+                    'y': sample.lateral_y.tolist(),
+                    'z': sample.lateral_z.tolist(),
+                    'radial': sample.radial.tolist(),
+                    'contact': [bool(c) for c in sample.contact],
+                },
+            )
+        if self._setpoint != sample.top_setpoint:
+            self._setpoint = float(sample.top_setpoint)
+            self._put(
+                sc.SETPOINT,
+                ns,
+                {'header': header(ns, sc.FRAME_TOP_DRIVE), 'speed': self._setpoint},
+            )
+        if self.clock:
+            self._put(sc.CLOCK, ns, {'clock': ros_time(ns)})
+
+    @_recording
+    def command(self, stamp: float, speed: float, accepted: bool) -> None:
+        """Record a received top-drive command (accepted or not) at simulation time ``stamp``."""
+        ns = stamp_ns(stamp)
+        value = float(speed) if isinstance(speed, int | float) else math.nan
+        frame = sc.FRAME_TOP_DRIVE if accepted else sc.FRAME_REJECTED
+        self._put(sc.SPEED_CMD, ns, {'header': header(ns, frame), 'speed': value})
+
+    @_recording
+    def diagnostics(self, stamp: float, values: DiagnosticValues) -> None:
+        """Record one /diagnostics array. ``level`` (0..3) and ``message`` set the status."""
+        ns = stamp_ns(stamp)
+        self._put(sc.DIAGNOSTICS, ns, diagnostic_array(ns, values))
+
+    def close(self) -> None:
+        """Write the rosbag2 metadata record, summary and indexes; close the file. Idempotent.
+
+        Called while a write of the same thread is in progress (a signal handler), the close
+        happens when that write returns.
+        """
+        with self._lock:
+            if self._closed:
+                return
+            if self._busy:
+                self._close_pending = True
+                return
+            self._closed = True
+            try:
+                if self._writer is not None and self.error is None:
+                    self._writer.add_metadata('rosbag2', self._rosbag2_metadata())
+                    self._writer.finish()
+                    self._file.flush()
+            except Exception as exc:  # noqa: BLE001 (disk full, closed fd, ...: never raise)
+                self._fail(exc)
+            finally:
+                if self._file is not None:
+                    try:
+                        self._file.close()
+                    except Exception:  # noqa: BLE001 (already reported)
+                        pass
+
+    # --- internals -------------------------------------------------------------------------
+    def _put(self, topic: sc.Topic, ns: int, message: dict) -> None:
+        data = self._encoders[topic.name](message)
+        self._writer.add_message(self._channels[topic.name], ns, data, ns)
+        self.counts[topic.name] += 1
+        if self._first_ns is None:
+            self._first_ns = ns
+        self._first_ns = min(self._first_ns, ns)
+        self._last_ns = max(self._last_ns, ns)
+
+    def _flush(self) -> None:
+        self._writer.flush()
+        self._last_flush = time.monotonic()
+
+    def _fail(self, exc: BaseException) -> None:
+        if self.error is None:
+            self.error = f'MCAP recorder {self.path}: {exc}'
+
+    def _rosbag2_metadata(self) -> dict[str, str]:
+        first = self._first_ns or 0
+        duration = self._last_ns - first if self._first_ns is not None else 0
+        total = sum(self.counts.values())
+        info = self._info
+        bag = {
+            'rosbag2_bagfile_information': {
+                'version': 9,
+                'storage_identifier': 'mcap',
+                'duration': {'nanoseconds': duration},
+                'starting_time': {'nanoseconds_since_epoch': first},
+                'message_count': total,
+                'topics_with_message_count': [
+                    {
+                        'topic_metadata': {
+                            'name': t.name,
+                            'type': t.msgtype,
+                            'serialization_format': 'cdr',
+                            'offered_qos_profiles': yaml.safe_load(qos_yaml(t)),
+                            'type_description_hash': '',
+                        },
+                        'message_count': self.counts[t.name],
+                    }
+                    for t in sc.TOPICS
+                ],
+                'compression_format': '',
+                'compression_mode': '',
+                'relative_file_paths': [self.path.name],
+                'files': [
+                    {
+                        'path': self.path.name,
+                        'starting_time': {'nanoseconds_since_epoch': first},
+                        'duration': {'nanoseconds': duration},
+                        'message_count': total,
+                    }
+                ],
+                'custom_data': {
+                    'seed': str(info.seed),
+                    'delta': repr(float(info.delta)),
+                    'version': info.version,
+                },
+                'ros_distro': 'jazzy',
+            }
+        }
+        return {'serialized_metadata': yaml.safe_dump(bag, sort_keys=False)}
+
+
+def header(ns: int, frame_id: str) -> dict:
+    """std_msgs/Header at time ``ns``."""
+    return {'stamp': ros_time(ns), 'frame_id': frame_id}
+
+
+def diagnostic_array(ns: int, values: DiagnosticValues) -> dict:
+    """diagnostic_msgs/DiagnosticArray with one status ``drillstring_sim`` holding ``values``."""
+    level = int(values.get('level', 0))
+    message = str(values.get('message', ''))
+    pairs = [
+        {'key': str(k), 'value': format_value(v)}
+        for k, v in values.items()
+        if k not in ('level', 'message')
+    ]
+    status = {
+        'level': level,
+        'name': DIAGNOSTIC_NAME,
+        'message': message,
+        'hardware_id': DIAGNOSTIC_NAME,
+        'values': pairs,
+    }
+    return {'header': header(ns, ''), 'status': [status]}
+
+
+def run_metadata(info: RunInfo) -> dict[str, str]:
+    """The MCAP metadata record of a run: configuration (YAML), seed, delta, version, geometry."""
+    return {
+        'config': yaml.safe_dump(info.config, sort_keys=False),
+        'seed': str(info.seed),
+        'delta': repr(float(info.delta)),
+        'realization': str(info.realization),
+        'version': info.version,
+        'node_x': json.dumps([float(v) for v in info.node_x]),
+        'gap': json.dumps([float(v) for v in info.gap]),
+        'borehole_radius': repr(float(info.borehole_radius)),
+        'publish_rate': repr(float(info.publish_rate)),
+        'lateral_rate': repr(float(info.lateral_rate)),
+    }
+
+
+def run_info_from_metadata(data: dict[str, str]) -> RunInfo:
+    """Inverse of :func:`run_metadata`."""
+    return RunInfo(
+        config=yaml.safe_load(data['config']) or {},
+        seed=int(data['seed']),
+        delta=float(data['delta']),
+        realization=int(data['realization']),
+        version=data['version'],
+        node_x=np.array(json.loads(data['node_x']), dtype=float),
+        gap=np.array(json.loads(data['gap']), dtype=float),
+        borehole_radius=float(data['borehole_radius']),
+        publish_rate=float(data['publish_rate']),
+        lateral_rate=float(data['lateral_rate']),
+    )

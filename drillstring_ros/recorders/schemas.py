@@ -1,0 +1,87 @@
+"""``ros2msg`` schema texts (with every dependency) and the topics the recorders write.
+
+The schema of a type is its .msg text followed, for each dependency not yet included (depth
+first, sorted by name as rosbag2 does), by a line of 80 ``=``, a line ``MSG: pkg/Type`` and the
+dependency's .msg text. The .msg texts come from :mod:`drillstring_ros.recorders.msgdefs`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from drillstring_ros.recorders.msgdefs import MSG_TEXTS
+
+PRIMITIVES = frozenset(
+    'bool byte char float32 float64 int8 uint8 int16 uint16 int32 uint32 int64 uint64 '
+    'string wstring'.split()
+)
+DELIMITER = '=' * 80
+
+
+def full_name(name: str, package: str) -> str:
+    """``pkg/msg/Type`` for a field type written ``Type``, ``pkg/Type`` or ``pkg/msg/Type``."""
+    parts = name.split('/')
+    if len(parts) == 1:
+        return f'{package}/msg/{name}'
+    if len(parts) == 2:
+        return f'{parts[0]}/msg/{parts[1]}'
+    return name
+
+
+def dependencies(text: str, package: str) -> list[str]:
+    """Sorted non-primitive field types of a .msg text, as written (``pkg/Type``)."""
+    found = set()
+    for line in text.splitlines():
+        code = line.split('#', 1)[0].split()
+        if len(code) < 2:
+            continue
+        base = code[0].split('[', 1)[0]
+        if base.split('<', 1)[0] in PRIMITIVES:
+            continue
+        found.add(base if '/' in base else f'{package}/{base}')
+    return sorted(found)
+
+
+def schema_text(msgtype: str) -> str:
+    """The ``ros2msg`` schema of ``pkg/msg/Type`` with every nested type included."""
+    seen: set[str] = set()
+
+    def expand(name: str) -> str:
+        package = name.split('/')[0]
+        text = MSG_TEXTS[name]
+        for dep in dependencies(text, package):
+            dep_full = full_name(dep, package)
+            if dep_full in seen:
+                continue
+            seen.add(dep_full)
+            text += f'\n{DELIMITER}\nMSG: {dep}\n' + expand(dep_full)
+        return text
+
+    return expand(msgtype)
+
+
+@dataclass(frozen=True)
+class Topic:
+    """A recorded channel: absolute topic name, message type and the QoS its publisher offers."""
+
+    name: str
+    msgtype: str
+    reliable: bool = True
+    transient_local: bool = False
+
+
+BIT_STATE = Topic('/bit/state', 'drillstring_msgs/msg/BitState')
+TOP_DRIVE_STATE = Topic('/top_drive/state', 'drillstring_msgs/msg/TopDriveState')
+LATERAL = Topic('/drillstring/lateral', 'drillstring_msgs/msg/LateralDisplacement')
+SPEED_CMD = Topic('/top_drive/speed_cmd', 'drillstring_msgs/msg/TopDriveCommand')
+SETPOINT = Topic('/top_drive/setpoint', 'drillstring_msgs/msg/TopDriveCommand')
+CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock')
+DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray')
+TOPICS = (BIT_STATE, TOP_DRIVE_STATE, LATERAL, SPEED_CMD, SETPOINT, CLOCK, DIAGNOSTICS)
+
+# header.frame_id of each stamped message.
+FRAME_BIT = 'bit'
+FRAME_TOP_DRIVE = 'top_drive'
+FRAME_STRING = 'drillstring'
+# frame_id of a recorded command the node rejected (accepted ones carry FRAME_TOP_DRIVE).
+FRAME_REJECTED = 'top_drive/rejected'

@@ -103,7 +103,8 @@ class RunSummary:
 def format_summary(summary: dict) -> str:
     """A short human summary of ``RunSummary.result()``."""
     lines = [
-        f'mean ROP        {summary["mean_rop"] * 1e3:9.3f} mm/s  ({summary["mean_rop"] * 3600:.2f} m/h)',
+        f'mean ROP        {summary["mean_rop"] * 1e3:9.3f} mm/s'
+        f'  ({summary["mean_rop"] * 3600:.2f} m/h)',
         f'mean WOB        {summary["mean_wob"] / 1e3:9.2f} kN',
         f'bit speed range {summary["bit_speed_min"]:9.3f} .. {summary["bit_speed_max"]:.3f}'
         f' rad/s  (stick-slip severity {summary["stick_slip_severity"]:.2f})',

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Checks what `make setup` needs from the machine: Python >= 3.10 with venv and its C headers,
+# Checks what `make setup` needs from the machine: Python >= 3.11 with venv and its C headers,
 # and a working C compiler. Prints one clear line and exits 1 on the first thing missing.
 # Usage: scripts/check_prereqs.sh PYTHON CC
 python=${1:-python3}
@@ -11,11 +11,12 @@ fail() {
 }
 
 command -v "$python" >/dev/null 2>&1 ||
-    fail "'$python' not found: install Python >= 3.10 (or run make PYTHON=/path/to/python3)"
+    fail "'$python' not found: install Python >= 3.11 (or run make PYTHON=/path/to/python3)"
 problem=$("$python" -c '
 import importlib.util, os, sys, sysconfig
-if sys.version_info < (3, 10):
-    print("Python >= 3.10 is required, this is %d.%d: run make PYTHON=python3.11" % sys.version_info[:2])
+if sys.version_info < (3, 11):
+    print("Python >= 3.11 is required (numpy 2.4, rerun-sdk 0.41), this is %d.%d: "
+          "run make PYTHON=python3.11" % sys.version_info[:2])
 elif not (importlib.util.find_spec("venv") and importlib.util.find_spec("ensurepip")):
     print("no venv/ensurepip module: install it (Debian/Ubuntu: apt-get install python3-venv)")
 elif not os.path.isfile(os.path.join(sysconfig.get_paths()["include"], "Python.h")):

@@ -175,8 +175,8 @@ def test_broken_compiler_is_one_clear_line(tmp_path) -> None:
 
 def test_too_old_python_is_one_clear_line(tmp_path) -> None:
     old = tmp_path / 'python-old'
-    # An interpreter that reports version 3.9 and runs the check's code (argv: -c CODE).
-    fake = 'import sys; sys.version_info = (3, 9, 0); exec(sys.argv[2])'
+    # An interpreter that reports version 3.10 and runs the check's code (argv: -c CODE).
+    fake = 'import sys; sys.version_info = (3, 10, 12); exec(sys.argv[2])'
     old.write_text(f'#!/bin/sh\nexec {sys.executable} -c "{fake}" "$@"\n')
     old.chmod(0o755)
-    _assert_one_clear_line(make('setup', f'PYTHON={old}'), 'Python >= 3.10 is required')
+    _assert_one_clear_line(make('setup', f'PYTHON={old}'), 'Python >= 3.11 is required')

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
+from scipy.optimize import brentq
 
 from drillstring_ros.config import BitRock
 
@@ -146,6 +147,35 @@ def solve_on_bottom(x0u, x0w, wmat, wob0, p, g, w_guess, wob_guess, tol, max_ite
     r1, r2, rop, wob_r, tob_r = _residual(w, wm, x0u, x0w, wmat, wob0, p, g)
     ok = math.sqrt((r1 / 1.0e-3) ** 2 + r2 * r2) < tol
     return ok, rop, w, wob_r, tob_r, wm, max_iter
+
+
+def mean_wob(rop: float, w: float, params: np.ndarray) -> float:
+    """Mean-law WOB (N) at rate of penetration ``rop`` (m/s) and bit speed ``w`` (rad/s)."""
+    a1, a2, a3, _, _, e = params
+    z = float(_z(w, e))
+    return (rop - a3 * w * z) / (a2 * z * z) + a1 / a2
+
+
+def consistent_rop(law: BitLaw, wob: float, w: float) -> float:
+    """Rate of penetration (m/s) at which the (random) law gives ``wob`` (N) at speed ``w``.
+
+    The initial state of a run: with the mean law it is the forward law; with a random germ
+    the scalar equation WOB_r(rop) = wob is solved (WOB_r grows with rop). Falls back to the
+    mean law when the random law has no root (germs far from the identity).
+    """
+    p, g = law.params, law.germ
+    rop_mean = float(forward_rop(wob, w, p))
+    if w == 0.0 or np.array_equal(g, [1.0, 0.0, 1.0]):
+        return rop_mean
+
+    def excess(rop):
+        return random_forces(mean_wob(rop, w, p), rop, w, p, g)[0] - wob
+
+    lo = float(forward_rop(0.0, w, p))
+    hi = float(forward_rop(20.0 * max(wob, 1.0), w, p))
+    if not (excess(lo) < 0.0 < excess(hi)):
+        return rop_mean
+    return float(brentq(excess, lo, hi, xtol=1e-15, rtol=1e-13))
 
 
 def steady_state(bit_rock: BitRock, wob: float, speed: float) -> tuple[float, float]:

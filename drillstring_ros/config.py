@@ -118,10 +118,11 @@ class Discretization:
 
 @dataclass(frozen=True)
 class Physics:
-    lateral: bool = True
-    finite_strain: bool = True
-    gyroscopic: bool = True
-    impacts: bool = True
+    lateral: bool
+    finite_strain: bool
+    gyroscopic: bool
+    impacts: bool
+    bit_rock: bool
 
 
 @dataclass(frozen=True)
@@ -129,6 +130,7 @@ class Operation:
     top_speed: float = _num(-100.0, 100.0, unit='rad/s')
     initial_wob: float = _num(0.0, unit='N')
     initial_lateral_deflection: float = _num(0.0, unit='m')
+    initial_twist: bool
     max_top_speed: float = _num(0.0, 100.0, lo_open=True, unit='rad/s')
     max_top_accel: float = _num(0.0, lo_open=True, unit='rad/s^2')
 

@@ -53,11 +53,14 @@ physics:                          # switches for the terms of eq. 10 (all on = t
   finite_strain: true             # f_se: higher-order strain-energy forces
   gyroscopic: true                # f_ke: quadratic kinetic (gyroscopic) forces
   impacts: true                   # f_ip: impact and rubbing against the borehole
+  bit_rock: true                  # f_br: bit-rock law (off = the bit never touches the rock)
 
 operation:
   top_speed: 5.215                # rad/s, top-drive speed (0.83 Hz in the paper)
   initial_wob: 100.0e+3           # N, reaction of the rock at t = 0 (f_c); sets the hook load
   initial_lateral_deflection: 0.01  # m, peak of the initial deflection (first lateral mode, y)
+  initial_twist: false            # true: start from the static twist that carries the initial
+                                  # TOB (steady drilling); false: untwisted string
   max_top_speed: 30.0             # rad/s, largest accepted top-drive setpoint magnitude
   max_top_accel: 2.0              # rad/s^2, top-drive acceleration limit
 

@@ -15,7 +15,7 @@ point diverge when the bit stalls.
 
 State vector ``st`` (float64): 0 time, 1 theta_top, 2 top_speed, 3 setpoint, 4 on_bottom,
 5 hole, 6 w guess, 7 WOB_m guess, 8 WOB, 9 TOB, 10 top torque, 11 iterations of the last step,
-12 iterations in total, 13 most iterations in a step, 14 steps.
+12 iterations in total, 13 most iterations in a step, 14 steps, 15 last raw multiplier.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from numba import njit
 from drillstring_ros.bitrock import solve_on_bottom
 from drillstring_ros.forces import modal_forces
 
-N_STATE = 15
+N_STATE = 16
 BIT_TOL = 1.0e-9
 BIT_MAX_ITER = 60
 
@@ -205,7 +205,10 @@ def run_steps(
         st[7] = wob_guess
         st[8] = wob
         st[9] = tob
-        st[10] = top_torque
+        # The trapezoidal rule leaves a period-2 oscillation in the multiplier of an imposed
+        # rotation (index-3 constraint); the mean of consecutive multipliers is the torque.
+        st[10] = 0.5 * (st[15] + top_torque)
+        st[15] = top_torque
         st[11] = iters
         st[12] += iters
         st[13] = max(st[13], iters)

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drillstring_ros.bitrock import BitLaw, forward_rop, mean_tob
+from drillstring_ros.bitrock import BitLaw, consistent_rop, mean_wob, random_forces
 from drillstring_ros.config import Config
 from drillstring_ros.forces import TX, NonlinearForces, U
 from drillstring_ros.germ import germ_for
@@ -104,7 +104,7 @@ class Simulator:
         phi = basis.phi
         p = self.law.params
         omega0 = op.top_speed
-        rop0 = float(forward_rop(op.initial_wob, omega0, p))
+        rop0 = consistent_rop(self.law, op.initial_wob, omega0)
         vel = np.zeros(phi.shape[0])
         vel[U::6] = rop0
         vel[TX::6] = omega0
@@ -114,7 +114,12 @@ class Simulator:
         if len(lateral_y) and op.initial_lateral_deflection > 0.0:
             k = lateral_y[np.argmin(basis.omega[lateral_y])]
             q[k] = op.initial_lateral_deflection / np.max(np.abs(phi[1::6, k]))
-        tob0 = float(mean_tob(rop0, omega0, p))
+        wob_m0 = mean_wob(rop0, omega0, p) if omega0 != 0.0 else op.initial_wob
+        tob0 = float(random_forces(wob_m0, rop0, omega0, p, self.law.germ)[1])
+        if not self.config.physics.bit_rock:
+            tob0 = 0.0
+        if op.initial_twist:
+            q += self._static_twist(v, tob0)
         f, touching = self.forces.evaluate(q, v, np.zeros_like(q))
         rhs = f + self._B @ np.array([0.0, -tob0]) - self._Cr @ v - self._Kr @ q
         n = len(q)
@@ -130,16 +135,32 @@ class Simulator:
         st = np.zeros(N_STATE)
         st[1] = float(self._b @ q)
         st[2] = st[3] = omega0
-        st[4] = 1.0
-        st[5] = hole
+        if self.config.physics.bit_rock:
+            st[4] = 1.0
+            st[5] = hole
+        else:
+            st[5] = math.inf  # off bottom for ever: the bit never reaches the rock
         st[6] = omega0
-        st[7] = op.initial_wob
+        st[7] = wob_m0
         st[8] = op.initial_wob
         st[9] = tob0
-        st[10] = float(sol[n])
+        st[10] = st[15] = float(sol[n])
         self._st = st
         self._halvings = 0
         self._wall = 0.0
+
+    def _static_twist(self, v: np.ndarray, tob: float) -> np.ndarray:
+        """Torsional coordinates of the twist that carries ``tob`` (N m) to the held top."""
+        it = np.flatnonzero(self.basis.family == 'torsional')
+        n = it.size
+        aug = np.zeros((n + 1, n + 1))
+        aug[:n, :n] = self._Kr[np.ix_(it, it)]
+        aug[:n, n] = self._b[it]
+        aug[n, :n] = self._b[it]
+        load = -self._B[it, 1] * tob - (self._Cr @ v)[it]
+        twist = np.zeros(len(v))
+        twist[it] = np.linalg.solve(aug, np.append(load, 0.0))[:n]
+        return twist
 
     @property
     def time(self) -> float:

@@ -26,7 +26,7 @@ class ModalBasis:
     """Mass-normalized modes (columns of ``phi``, zero at fixed DOFs) and reduced matrices."""
 
     phi: np.ndarray  # (n_dof, n_modes)
-    omega: np.ndarray  # (n_modes,) rad/s, 0 for the rigid-body modes
+    omega: np.ndarray  # (n_modes,) rad/s, 0 for rigid-body modes, < 0 for unstable ones
     family: np.ndarray  # (n_modes,) 'axial' | 'torsional' | 'lateral'
     plane: np.ndarray  # (n_modes,) '' | 'y' | 'z'
     Mr: np.ndarray  # Φᵀ M Φ
@@ -39,7 +39,10 @@ class ModalBasis:
         return self.omega.size
 
     def frequencies_hz(self) -> dict[str, list[float]]:
-        """Natural frequencies (Hz) by family, sorted ascending, rigid-body modes as 0.0."""
+        """Natural frequencies (Hz) by family, sorted ascending, rigid-body modes as 0.0.
+
+        An unstable mode (negative stiffness: the straight string buckles) appears as −√|λ|/2π.
+        """
         f = self.omega / (2.0 * np.pi)
         return {fam: sorted(float(v) for v in f[self.family == fam]) for fam in FAMILIES}
 
@@ -48,12 +51,16 @@ def _block_modes(K: np.ndarray, M: np.ndarray, idx: np.ndarray, count: int):
     """Lowest ``count`` eigenpairs of the symmetric parts of K, M restricted to ``idx``."""
     k = K[np.ix_(idx, idx)]
     m = M[np.ix_(idx, idx)]
-    lam, vec = scipy.linalg.eigh(
-        0.5 * (k + k.T), 0.5 * (m + m.T), subset_by_index=[0, count - 1], driver='gvx'
-    )
+    lam, vec = scipy.linalg.eigh(0.5 * (k + k.T), 0.5 * (m + m.T), driver='gvd')
+    lam, vec = lam[:count], vec[:, :count]
     # Deterministic sign: the largest entry of each mode is positive.
     big = vec[np.argmax(np.abs(vec), axis=0), np.arange(vec.shape[1])]
     return lam, vec * np.sign(big)
+
+
+def _signed_sqrt(lam):
+    """ω = √λ; an unstable (buckled, λ < 0) mode is reported as −√|λ|, its growth rate."""
+    return np.sign(lam) * np.sqrt(np.abs(lam))
 
 
 def modal_analysis(config: Config, model: FEModel | None = None) -> ModalBasis:
@@ -74,7 +81,7 @@ def modal_analysis(config: Config, model: FEModel | None = None) -> ModalBasis:
             col = np.zeros(n_dof)
             col[idx] = vec[:, k]
             cols.append(col)
-        omegas.extend(np.sqrt(np.maximum(lam, 0.0)))
+        omegas.extend(_signed_sqrt(lam))
         fams.extend([fam] * lam.size)
         planes.extend([''] * lam.size)
 
@@ -95,7 +102,7 @@ def modal_analysis(config: Config, model: FEModel | None = None) -> ModalBasis:
                 col = np.zeros(n_dof)
                 col[idx] = vec[:, k] * sign
                 cols.append(col)
-                omegas.append(np.sqrt(max(lam[k], 0.0)))
+                omegas.append(_signed_sqrt(lam[k]))
                 fams.append('lateral')
                 planes.append(plane)
 

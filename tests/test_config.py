@@ -128,3 +128,12 @@ def test_cli_process_exit_code(tmp_path):
     )
     assert proc.returncode == 2
     assert proc.stderr.count('\n') == 1 and 'geometry.sections[0].length' in proc.stderr
+
+
+def test_cli_flags_unstable_modes(modes_only, capsys, tmp_path):
+    path = tmp_path / 'nostab.yaml'
+    path.write_text('stabilizers: []\ndiscretization: {modes: {lateral: 4}}\n')
+    assert cli.main(['modes', '--config', str(path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    lateral = [r for r in lines if r.startswith('lateral')]
+    assert ['UNSTABLE' in r for r in lateral] == [True, True, False, False]

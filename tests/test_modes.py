@@ -186,7 +186,9 @@ def test_basis_contract():
     assert np.all(b.phi[~m.free] == 0.0)
     np.testing.assert_allclose(b.Mr, np.eye(167), atol=1e-10)
     # K is symmetric (K_f, K_g symmetric): the projection is diagonal with ω².
-    np.testing.assert_allclose(b.Kr, np.diag(b.omega**2), atol=1e-8 * np.max(b.omega**2))
+    np.testing.assert_allclose(
+        b.Kr, np.diag(np.sign(b.omega) * b.omega**2), atol=1e-8 * np.max(b.omega**2)
+    )
     np.testing.assert_allclose(b.Cr, b.phi.T @ m.C @ b.phi)
     lat = b.family == 'lateral'
     assert np.all(np.diff(b.omega[lat]) >= 0.0)
@@ -248,3 +250,15 @@ def test_geometric_stiffness_matters():
         lam_no_kg = first(m.K - m.K_geometric)
         assert lam > 0
         assert lam_no_kg < lam / 100.0  # ω drops > 10x (negative: buckled without it)
+
+
+def test_unstable_mode_without_stabilizer():
+    """No stabilizer: 100 kN WOB buckles the lower BHA; the mode is kept with ω < 0."""
+    b = modal_analysis(replace(PAPER, stabilizers=[]))
+    lat = b.family == 'lateral'
+    assert np.all(b.omega[lat][:2] < 0) and np.all(b.omega[lat][2:] > 0)
+    k = np.nonzero(lat)[0][0]
+    assert b.Kr[k, k] == pytest.approx(-(b.omega[k] ** 2), rel=1e-8)
+    assert b.frequencies_hz()['lateral'][0] < 0
+    stiff = modal_analysis(replace(PAPER, stabilizers=[], operation={'initial_wob': 50e3}))
+    assert np.all(stiff.omega[stiff.family == 'lateral'] > 0)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.linalg
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
@@ -113,3 +114,62 @@ def test_no_gravity_no_wob_no_prestress():
     assert np.all(m.tension == 0.0)
     assert np.all(m.K_geometric == 0.0)
     assert m.hook_load == 0.0
+
+
+def heavy_column_critical_load(S: float, n: int) -> float:
+    """Dimensionless critical bit load ω = W / (m p), m = (EI/p)^(1/3), by finite differences.
+
+    y'''' − (σ y')' = −ω y'' on σ ∈ [0, S] (σ from the bit up, in units of m): pinned bit
+    (y = y'' = 0), clamped top (y = y' = 0). Symmetric central differences (the tension term
+    as a flux form), independent of the FE code.
+    """
+    h = S / n
+    k = n - 1
+    eye = np.eye(k)
+    d4 = 6 * eye - 4 * (np.eye(k, k=1) + np.eye(k, k=-1)) + np.eye(k, k=2) + np.eye(k, k=-2)
+    d4[0, 0] -= 1.0  # ghost y_-1 = −y_1 (y'' = 0 at the pinned bit)
+    d4[-1, -1] += 1.0  # ghost y_n+1 = y_n-1 (y' = 0 at the clamped top)
+    grad = (np.eye(n, k, k=-1) - np.eye(n, k)) / h  # (y_i+1 − y_i) / h on the n intervals
+    sigma_half = h * (np.arange(n) + 0.5)
+    a = d4 / h**4 + grad.T @ (sigma_half[:, None] * grad)
+    lam = scipy.linalg.eigh(a, grad.T @ grad, eigvals_only=True, subset_by_index=[0, 0])
+    return float(lam[0])
+
+
+def test_geometric_stiffness_buckles_a_heavy_column():
+    """K_g(u_S) with the effective tension: the WOB that buckles a hanging drill collar."""
+    s = PAPER.geometry.sections[1]
+    area = np.pi * (s.outer_diameter**2 - s.inner_diameter**2) / 4
+    EI = 210e9 * np.pi * (s.outer_diameter**4 - s.inner_diameter**4) / 64
+    p = (7850.0 - 1200.0) * 9.81 * area  # buoyed weight per length
+    m_len = (EI / p) ** (1 / 3)
+    S = 25.0
+    exact = heavy_column_critical_load(S, 600)
+
+    def first_eigenvalue(wob):
+        cfg = replace(
+            PAPER,
+            geometry={
+                'sections': [
+                    {
+                        'name': 'dc',
+                        'length': S * m_len,
+                        'outer_diameter': s.outer_diameter,
+                        'inner_diameter': s.inner_diameter,
+                    }
+                ]
+            },
+            stabilizers=[],
+            fluid={'inlet_speed': 0.0},
+            operation={'initial_wob': wob},
+            discretization={'elements': 100, 'modes': {'lateral': 2}},
+        )
+        m = build_model(cfg)
+        nodes = N_DOF_NODE * np.arange(m.n_nodes)
+        idx = np.stack([nodes + 1, nodes + 2], axis=1).ravel()
+        idx = idx[m.free[idx]]
+        k = m.K[np.ix_(idx, idx)]
+        return scipy.linalg.eigh(0.5 * (k + k.T), m.M[np.ix_(idx, idx)], eigvals_only=True)[0]
+
+    critical = brentq(first_eigenvalue, 0.5 * exact * m_len * p, 2 * exact * m_len * p, xtol=1.0)
+    assert critical / (m_len * p) == pytest.approx(exact, rel=1e-4)

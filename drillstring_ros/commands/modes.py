@@ -25,14 +25,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def describe(basis: ModalBasis, k: int) -> str:
-    """Where mode k is largest, e.g. 'max at x=1250 m (drill pipe)', or 'rigid body'."""
+    """Where mode k is largest, e.g. 'max |v| at x=1250 m (drill pipe)', or 'rigid body'."""
     if basis.omega[k] == 0.0:
         return 'rigid body'
     model = basis.model
     name, shape = mode_field(basis, k)
     x = float(model.x[int(np.argmax(np.abs(shape)))])
     where = model.section_name(x).replace('_', ' ')
-    return f'max |{_LABEL[name]}| at x={x:.0f} m ({where})'
+    text = f'max |{_LABEL[name]}| at x={x:.0f} m ({where})'
+    return f'UNSTABLE (buckled, negative stiffness), {text}' if basis.omega[k] < 0 else text
 
 
 def table(basis: ModalBasis) -> list[str]:

@@ -45,8 +45,10 @@ def spectrum_figure(stats: EnsembleStats, signal: str) -> Figure:
     label, unit, factor = DISPLAY[signal]
     fig = Figure(figsize=(7.0, 4.5), layout='constrained')
     ax = fig.subplots()
-    _band(ax, stats.spectrum[signal], factor)
-    ax.set_yscale('log')
+    band = stats.spectrum[signal]
+    _band(ax, band, factor)
+    if np.any(band.upper > 0.0):  # a signal that never moved (e.g. lateral off) stays linear
+        ax.set_yscale('log')
     ax.set_xlim(0.0, stats.spec.f_max)
     ax.set_xlabel('frequency (Hz)')
     ax.set_ylabel(f'|FFT| of the {label} ({unit})')

@@ -9,12 +9,16 @@ import csv
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from drillstring_ros import __version__, figures, montecarlo
+from drillstring_ros import __version__
 from drillstring_ros.config import load_config
 from drillstring_ros.statistics import SIGNALS, UNITS, EnsembleStats, RecordSpec
+
+if TYPE_CHECKING:
+    from drillstring_ros.montecarlo import MonteCarloResult
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -129,8 +133,10 @@ def _band_columns(stats: EnsembleStats, part: str, axis: str) -> tuple[list[str]
     return header, columns
 
 
-def write_outputs(result: montecarlo.MonteCarloResult, out: Path, run_info: dict) -> list[Path]:
+def write_outputs(result: MonteCarloResult, out: Path, run_info: dict) -> list[Path]:
     """JSON, CSV and PNG files of a finished run into ``out``; returns the paths."""
+    from drillstring_ros import figures  # matplotlib only when figures are made
+
     out.mkdir(parents=True, exist_ok=True)
     stats = result.stats
     js = {'run': run_info, **stats.to_json()}
@@ -167,6 +173,8 @@ def _clean(x):
 
 def run(args: argparse.Namespace) -> int:
     """Run the analysis, write the files, print a short summary; returns the exit code."""
+    from drillstring_ros import montecarlo  # the simulator stack only when running
+
     _check(args)
     config = load_config(args.config)
     seed = config.uncertainty.seed if args.seed is None else args.seed

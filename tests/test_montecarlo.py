@@ -35,8 +35,12 @@ def local_run(config):
 
 
 def test_workers_do_not_change_results_bit_for_bit(config, local_run):
-    two = montecarlo.run(config, 0.1, 4, seed=11, spec=SPEC, workers=2)
+    seen = []
+    two = montecarlo.run(
+        config, 0.1, 4, seed=11, spec=SPEC, workers=2, on_result=lambda s: seen.append(s)
+    )
     assert two.workers == 2
+    assert [s.realization for s in seen] == [montecarlo.MEAN_MODEL, 0, 1, 2, 3]
     assert strip(two.stats.to_json()) == strip(local_run.stats.to_json())
     assert rows(two) == rows(local_run)
     for k in local_run.stats.windows:
@@ -76,7 +80,7 @@ def test_bit_speed_spectrum_more_dispersed_at_larger_delta(config):
     wl = large.stats.spectrum['bit_speed'].relative_width()
     ratio = wl / ws
     # The spectrum's spread grows with the germ's dispersion over the whole 0-2 Hz band.
-    assert np.all(ratio > 5.0), ratio
+    assert np.all(ratio > 10.0), ratio
     assert np.median(ratio) > 20.0, ratio
 
 

@@ -75,6 +75,14 @@ def test_record_spec_indices():
             RecordSpec(**{'duration': 12.0, 'window': (6.0, 9.0), **bad})
 
 
+def test_record_spec_for_duration():
+    long = RecordSpec.for_duration(20.0)
+    assert (long.transient, long.window) == (5.0, (6.0, 9.0))
+    short = RecordSpec.for_duration(4.0)
+    assert short.transient == pytest.approx(1.2) and short.window == (1.2, 4.0)
+    assert RecordSpec.for_duration(8.0).window == (5.0, 8.0)
+
+
 def test_summarize_known_signal():
     h = synthetic_history(SPEC, rop=4e-3, off=slice(500, 510))
     s = summarize(h, SPEC, 3, 0.1, np.eye(2))

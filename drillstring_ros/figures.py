@@ -123,8 +123,10 @@ def mean_rop_figure(stats: EnsembleStats) -> Figure:
     if np.isfinite(stats.mean_rop_mean_model):
         ax.axvline(stats.mean_rop_mean_model * 1e3, **MEAN_MODEL)
     ax.axvline(rop.mean(), **STOCH_MEAN)
-    for q in np.quantile(rop, [0.025, 0.975]):
-        ax.axvline(q, color='0.5', lw=0.8, ls=':')
+    for n, q in enumerate(np.quantile(rop, [0.025, 0.975])):
+        ax.axvline(
+            q, color='0.5', lw=0.8, ls=':', label='2.5 % and 97.5 % quantiles' if n else None
+        )
     ax.set_xlabel('mean ROP (mm/s)')
     ax.set_ylabel('probability density (s/mm)')
     ax.set_title(_title(stats, 'mean ROP'))

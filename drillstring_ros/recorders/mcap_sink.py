@@ -8,12 +8,9 @@ leaves a file readable up to its last flush; ``close()`` writes the summary and 
 
 from __future__ import annotations
 
-import functools
 import json
 import math
-import threading
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -23,44 +20,13 @@ from mcap_ros2._dynamic import serialize_dynamic
 
 from drillstring_ros.recorders import DiagnosticValues, RunInfo
 from drillstring_ros.recorders import schemas as sc
+from drillstring_ros.recorders.guard import GuardedSink, guarded
 from drillstring_ros.sample import Sample
 
 # RMW_DURATION_INFINITE as rosbag2 Jazzy writes it.
 INFINITE = {'sec': 9223372036, 'nsec': 854775807}
 METADATA_NAME = 'drillstring'
 DIAGNOSTIC_NAME = 'drillstring_sim'
-
-
-def _recording(method: Callable) -> Callable:
-    """Run a sink operation under the lock; an exception becomes ``sink.error`` (never raised).
-
-    Skipped when the sink failed, is closed, or (except ``start``) was not started. Flushes the
-    chunk in progress when ``flush_interval`` of wall time has passed since the last flush, and
-    performs a close requested while the operation was running.
-    """
-
-    @functools.wraps(method)
-    def run(self: McapSink, *args, **kwargs) -> None:
-        with self._lock:
-            if self.error is not None or self._closed:
-                return
-            if self._writer is None and method.__name__ != 'start':
-                return
-            self._busy += 1
-            try:
-                method(self, *args, **kwargs)
-                if time.monotonic() - self._last_flush >= self.flush_interval:
-                    self._flush()
-            except Exception as exc:  # noqa: BLE001 (disk full, bad path, ...: never raise)
-                self._fail(exc)
-            finally:
-                self._busy -= 1
-            pending = self._close_pending and not self._busy
-        if pending:
-            self._close_pending = False
-            self.close()
-
-    return run
 
 
 def qos_yaml(topic: sc.Topic) -> str:
@@ -101,7 +67,7 @@ def format_value(value: float | str) -> str:
     return str(value)
 
 
-class McapSink:
+class McapSink(GuardedSink):
     """Records bit/top-drive states, lateral displacements, commands, clock and diagnostics.
 
     ``clock`` writes one ``/clock`` message per sample (as the node publishes it).
@@ -116,16 +82,13 @@ class McapSink:
         flush_interval: float = 0.5,
         chunk_size: int = 1 << 20,
     ) -> None:
+        super().__init__()
         self.path = Path(path)
+        self.label = f'MCAP recorder {self.path}'
         self.clock = clock
         self.flush_interval = flush_interval
         self.chunk_size = chunk_size
-        self.error: str | None = None
         self.counts: dict[str, int] = {t.name: 0 for t in sc.TOPICS}
-        self._lock = threading.RLock()
-        self._busy = 0
-        self._close_pending = False
-        self._closed = False
         self._file = None
         self._writer: Writer | None = None
         self._channels: dict[str, int] = {}
@@ -137,7 +100,7 @@ class McapSink:
         self._info: RunInfo | None = None
 
     # --- sink protocol ---------------------------------------------------------------------
-    @_recording
+    @guarded
     def start(self, info: RunInfo) -> None:
         """Open the file, write schemas, channels and the run metadata."""
         self._info = info
@@ -156,7 +119,7 @@ class McapSink:
         self._writer.add_metadata(METADATA_NAME, run_metadata(info))
         self._flush()
 
-    @_recording
+    @guarded
     def write(self, sample: Sample, lateral: bool) -> None:
         """Record one published sample: bit and top-drive state (+ lateral, clock, setpoint)."""
         ns = stamp_ns(sample.time)
@@ -206,7 +169,7 @@ class McapSink:
         if self.clock:
             self._put(sc.CLOCK, ns, {'clock': ros_time(ns)})
 
-    @_recording
+    @guarded
     def command(self, stamp: float, speed: float, accepted: bool) -> None:
         """Record a received top-drive command (accepted or not) at simulation time ``stamp``."""
         ns = stamp_ns(stamp)
@@ -214,38 +177,28 @@ class McapSink:
         frame = sc.FRAME_TOP_DRIVE if accepted else sc.FRAME_REJECTED
         self._put(sc.SPEED_CMD, ns, {'header': header(ns, frame), 'speed': value})
 
-    @_recording
+    @guarded
     def diagnostics(self, stamp: float, values: DiagnosticValues) -> None:
         """Record one /diagnostics array. ``level`` (0..3) and ``message`` set the status."""
         ns = stamp_ns(stamp)
         self._put(sc.DIAGNOSTICS, ns, diagnostic_array(ns, values))
 
-    def close(self) -> None:
-        """Write the rosbag2 metadata record, summary and indexes; close the file. Idempotent.
+    def _finish(self) -> None:
+        """The rosbag2 metadata record, then summary and indexes."""
+        self._writer.add_metadata('rosbag2', self._rosbag2_metadata())
+        self._writer.finish()
+        self._file.flush()
 
-        Called while a write of the same thread is in progress (a signal handler), the close
-        happens when that write returns.
-        """
-        with self._lock:
-            if self._closed:
-                return
-            if self._busy:
-                self._close_pending = True
-                return
-            self._closed = True
+    def _release(self) -> None:
+        if self._file is not None:
             try:
-                if self._writer is not None and self.error is None:
-                    self._writer.add_metadata('rosbag2', self._rosbag2_metadata())
-                    self._writer.finish()
-                    self._file.flush()
-            except Exception as exc:  # noqa: BLE001 (disk full, closed fd, ...: never raise)
-                self._fail(exc)
-            finally:
-                if self._file is not None:
-                    try:
-                        self._file.close()
-                    except Exception:  # noqa: BLE001 (already reported)
-                        pass
+                self._file.close()
+            except OSError:
+                pass  # the failure that caused this was recorded already
+
+    def _tick(self) -> None:
+        if time.monotonic() - self._last_flush >= self.flush_interval:
+            self._flush()
 
     # --- internals -------------------------------------------------------------------------
     def _put(self, topic: sc.Topic, ns: int, message: dict) -> None:
@@ -260,10 +213,6 @@ class McapSink:
     def _flush(self) -> None:
         self._writer.flush()
         self._last_flush = time.monotonic()
-
-    def _fail(self, exc: BaseException) -> None:
-        if self.error is None:
-            self.error = f'MCAP recorder {self.path}: {exc}'
 
     def _rosbag2_metadata(self) -> dict[str, str]:
         first = self._first_ns or 0

@@ -7,35 +7,18 @@ magnitudes are those of the paper's case, the values are closed-form, not simula
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass
 
 import numpy as np
 
 from drillstring_ros import __version__
 from drillstring_ros.recorders import RunInfo
+from drillstring_ros.recorders.events import Command, Diagnostics, Event, Published
 from drillstring_ros.sample import Sample
 
 LENGTH = 1600.0  # m, drill pipe + collars
 BOREHOLE_RADIUS = 0.15  # m
 COLLAR_RADIUS = 0.1143  # m
 TOP_SPEED = 5.215  # rad/s
-
-
-@dataclass(frozen=True)
-class Command:
-    """A top-drive command received at simulation time ``stamp``."""
-
-    stamp: float
-    speed: float
-    accepted: bool
-
-
-@dataclass(frozen=True)
-class Diagnostics:
-    """A /diagnostics report at simulation time ``stamp``."""
-
-    stamp: float
-    values: dict
 
 
 def run_info(
@@ -64,7 +47,8 @@ def sample_at(t: float, info: RunInfo, setpoint: float) -> Sample:
     phase = 2.0 * np.pi * 0.2 * t  # stick-slip at 0.2 Hz
     bit_speed = max(0.0, setpoint * (1.0 + 0.9 * np.sin(phase)))
     whirl = 2.0 * np.pi * 1.5 * t
-    amplitude = 1.05 * info.gap * np.sin(np.pi * x / x[-1]) ** 2
+    breathing = 0.95 + 0.1 * np.sin(2.0 * np.pi * 0.5 * t)  # contact comes and goes
+    amplitude = breathing * info.gap * np.sin(np.pi * x / x[-1]) ** 2
     y = amplitude * np.cos(whirl + x / 200.0)
     z = amplitude * np.sin(whirl + x / 200.0)
     radial = np.hypot(y, z)
@@ -88,9 +72,6 @@ def sample_at(t: float, info: RunInfo, setpoint: float) -> Sample:
     )
 
 
-Event = tuple[Sample, bool] | Command | Diagnostics
-
-
 def stream(info: RunInfo, duration: float) -> Iterator[Event]:
     """Samples at ``info.publish_rate`` (lateral every publish_rate/lateral_rate samples),
     diagnostics every simulated second and two commands at duration/2: an accepted new
@@ -105,7 +86,7 @@ def stream(info: RunInfo, duration: float) -> Iterator[Event]:
             setpoint = 1.2 * TOP_SPEED
             yield Command(t, setpoint, True)
             yield Command(t, float('nan'), False)
-        yield sample_at(t, info, setpoint), k % every == 0
+        yield Published(sample_at(t, info, setpoint), k % every == 0)
         if k % int(round(info.publish_rate)) == 0:
             yield Diagnostics(
                 t,
@@ -116,15 +97,3 @@ def stream(info: RunInfo, duration: float) -> Iterator[Event]:
                     'logging': 'ok',
                 },
             )
-
-
-def play(sinks: list, events: Iterator[Event]) -> None:
-    """Feed every event to every (started) sink, in order."""
-    for event in events:
-        for sink in sinks:
-            if isinstance(event, Command):
-                sink.command(event.stamp, event.speed, event.accepted)
-            elif isinstance(event, Diagnostics):
-                sink.diagnostics(event.stamp, event.values)
-            else:
-                sink.write(*event)

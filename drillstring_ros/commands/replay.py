@@ -1,0 +1,51 @@
+"""Replay an MCAP recording into rerun with the same layout as a live run.
+
+The recording is decoded (mcap_ros2) into the published stream and fed through the same rerun
+recorder the node uses: same entities, same blueprint. Without --rrd or --spawn the output
+is FILE.rrd next to the recording.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``drillstring replay``."""
+    parser.add_argument('mcap', metavar='FILE.mcap', type=Path, help='the recording to replay')
+    out = parser.add_mutually_exclusive_group()
+    out.add_argument('--rrd', metavar='OUT.rrd', type=Path, help='write a rerun recording')
+    out.add_argument('--spawn', action='store_true', help='stream into a new rerun viewer')
+
+
+def run(args: argparse.Namespace) -> int:
+    """Replay; prints what was replayed. Exit 1 when the recorder failed."""
+    try:
+        from drillstring_ros.recorders.events import play
+        from drillstring_ros.recorders.mcap_source import McapSource
+        from drillstring_ros.recorders.rerun_sink import RerunSink
+    except ImportError as exc:
+        raise ValueError(f'replay needs mcap, mcap-ros2-support and rerun-sdk: {exc}') from None
+    source = McapSource(args.mcap)
+    if args.spawn:
+        sink = RerunSink('spawn')
+        target = 'a new rerun viewer'
+    else:
+        out = args.rrd or args.mcap.with_suffix('.rrd')
+        sink = RerunSink('save', out)
+        target = str(out)
+    sink.start(source.info)
+    samples = play([sink], source.events())
+    sink.close()
+    if source.truncated:
+        print(
+            f'{args.mcap}: no summary (recorder killed?): replayed up to the last complete record',
+            file=sys.stderr,
+        )
+    if sink.error:
+        print(f'drillstring replay: {sink.error}', file=sys.stderr)
+        return 1
+    print(f'replayed {samples} samples from {args.mcap} into {target}')
+    return 0

@@ -1,0 +1,305 @@
+"""rerun recorder: plots, the deformed string in the borehole, events, a default blueprint.
+
+rerun is imported only in ``start`` (it is an optional dependency of the node). Everything is
+logged on the ``sim_time`` timeline (a duration, s). Scalars are buffered and sent in columns
+(``send_columns``) every ``batch`` samples or ``flush_interval`` s of wall time; the lateral
+state is logged per lateral sample.
+
+Entities (see docs/recordings.md): ``bit/{speed,rop,wob,tob,depth}``,
+``top_drive/{speed,setpoint,torque,hook_load,command}``, ``lateral/{radial,gap,max_radial,
+contacts}``, ``scene/{string,contacts,borehole}`` (3D, lateral scale exaggerated by
+``exaggeration``), ``events/{contact,commands}`` and ``diagnostics/<key>``.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from drillstring_ros.recorders import DiagnosticValues, RunInfo, diagnostic_number
+from drillstring_ros.recorders.guard import GuardedSink, guarded
+from drillstring_ros.sample import Sample
+
+TIMELINE = 'sim_time'
+MODES = ('save', 'spawn', 'connect')
+APPLICATION_ID = 'drillstring_ros'
+DEFAULT_PORT = 9876
+
+# Scalar series: entity -> (Sample attribute, legend name, RGB colour).
+SERIES = {
+    'bit/speed': ('bit_speed', 'bit speed (rad/s)', (230, 80, 40)),
+    'bit/rop': ('rop', 'ROP (m/s)', (40, 160, 90)),
+    'bit/wob': ('wob', 'WOB (N)', (60, 110, 220)),
+    'bit/tob': ('torque', 'TOB (N m)', (200, 60, 160)),
+    'bit/depth': ('depth', 'depth drilled (m)', (120, 120, 120)),
+    'top_drive/speed': ('top_speed', 'top-drive speed (rad/s)', (40, 120, 220)),
+    'top_drive/setpoint': ('top_setpoint', 'top-drive setpoint (rad/s)', (20, 20, 20)),
+    'top_drive/torque': ('top_torque', 'top-drive torque (N m)', (240, 160, 30)),
+    'top_drive/hook_load': ('hook_load', 'hook load (N)', (100, 60, 180)),
+}
+LATERAL_SERIES = {
+    'lateral/max_radial': ('max radial displacement (m)', (230, 80, 40)),
+    'lateral/contacts': ('nodes in contact', (200, 30, 30)),
+}
+
+
+def nice_factor(value: float) -> float:
+    """The largest of 1, 2, 5 x 10^k not above ``value`` (at least 1)."""
+    if value <= 1.0:
+        return 1.0
+    exponent = math.floor(math.log10(value))
+    for mantissa in (5.0, 2.0, 1.0):
+        if mantissa * 10.0**exponent <= value:
+            return mantissa * 10.0**exponent
+    return 10.0**exponent
+
+
+def exaggeration_for(info: RunInfo) -> float:
+    """Lateral scale of the 3D view: the borehole diameter drawn at about 1/10 of the length."""
+    length = float(info.node_x[-1] - info.node_x[0])
+    return nice_factor(length / (10.0 * 2.0 * info.borehole_radius))
+
+
+class RerunSink(GuardedSink):
+    """Streams the run to rerun: ``mode`` 'save' (an .rrd at ``path``), 'spawn' (a new local
+    viewer, listening on 127.0.0.1) or 'connect' (a running viewer or server at ``addr``, a
+    ``rerun+http://`` URL; rerun's default when None)."""
+
+    def __init__(
+        self,
+        mode: str = 'save',
+        path: str | Path | None = None,
+        addr: str | None = None,
+        *,
+        batch: int = 256,
+        flush_interval: float = 0.25,
+        recording_id: str | None = None,
+        port: int = DEFAULT_PORT,
+    ) -> None:
+        super().__init__()
+        if mode not in MODES:
+            raise ValueError(f'rerun mode {mode!r}: expected one of {", ".join(MODES)}')
+        if mode == 'save' and not path:
+            raise ValueError('rerun mode save needs a path for the .rrd file')
+        self.mode = mode
+        self.path = Path(path) if path else None
+        self.addr = addr
+        self.port = port
+        self.batch = batch
+        self.flush_interval = flush_interval
+        self.recording_id = recording_id
+        self.label = f'rerun recorder ({mode}{f" {self.path}" if self.path else ""})'
+        self.rows: dict[str, int] = {}
+        self.exaggeration = 1.0
+        self._rr = None
+        self._rec = None
+        self._viewer: subprocess.Popen | None = None
+        self._times: list[float] = []
+        self._values: dict[str, list[float]] = {k: [] for k in SERIES}
+        self._last_send = 0.0
+        self._contact: np.ndarray | None = None
+        self._x = np.zeros(0)
+
+    # --- sink protocol ---------------------------------------------------------------------
+    @guarded
+    def start(self, info: RunInfo) -> None:
+        """Open the recording, send the blueprint and the static scene (borehole, gap)."""
+        import rerun as rr
+        import rerun.blueprint as rrb
+
+        self._rr = rr
+        self._x = np.asarray(info.node_x, dtype=float)
+        self.exaggeration = exaggeration_for(info)
+        rec = rr.RecordingStream(
+            APPLICATION_ID, recording_id=self.recording_id, send_properties=False
+        )
+        self._rec = rec
+        blueprint = default_blueprint(rrb, self.exaggeration)
+        if self.mode == 'save':
+            rec.save(self.path, default_blueprint=blueprint)
+        elif self.mode == 'spawn':
+            self._viewer = spawn_viewer(self.port)
+            rec.connect_grpc(
+                f'rerun+http://127.0.0.1:{self.port}/proxy', default_blueprint=blueprint
+            )
+        else:
+            rec.connect_grpc(self.addr, default_blueprint=blueprint)
+        self._log_static(info)
+
+    @guarded
+    def write(self, sample: Sample, lateral: bool) -> None:
+        """Buffer the scalars of one sample; log the lateral state when ``lateral``."""
+        self._times.append(float(sample.time))
+        for entity, (attr, _, _) in SERIES.items():
+            self._values[entity].append(float(getattr(sample, attr)))
+        if lateral:
+            self._log_lateral(sample)
+
+    @guarded
+    def command(self, stamp: float, speed: float, accepted: bool) -> None:
+        """An accepted command is a point on ``top_drive/command``; every one is an event."""
+        rr, rec = self._rr, self._rec
+        rec.set_time(TIMELINE, duration=float(stamp))
+        if accepted:
+            self._log('top_drive/command', rr.Scalars(float(speed)))
+            self._log('events/commands', rr.TextLog(f'setpoint {speed:g} rad/s', level='INFO'))
+        else:
+            self._log('events/commands', rr.TextLog(f'rejected {speed!r} rad/s', level='WARN'))
+
+    @guarded
+    def diagnostics(self, stamp: float, values: DiagnosticValues) -> None:
+        """Numbers as ``diagnostics/<key>`` series, texts as text logs; a non-empty
+        ``message`` goes to ``diagnostics/message`` (``level`` is not plotted)."""
+        rr, rec = self._rr, self._rec
+        rec.set_time(TIMELINE, duration=float(stamp))
+        message = str(values.get('message', ''))
+        if message:
+            self._log('diagnostics/message', rr.TextLog(message))
+        for key, value in values.items():
+            if key in ('level', 'message'):
+                continue
+            number = diagnostic_number(value)
+            if number is None:
+                self._log(f'diagnostics/{key}', rr.TextLog(str(value)))
+            else:
+                self._log(f'diagnostics/{key}', rr.Scalars(number))
+
+    # --- internals -------------------------------------------------------------------------
+    def _log(self, entity: str, archetype, static: bool = False) -> None:
+        self._rec.log(entity, archetype, static=static)
+        if not static:
+            self.rows[entity] = self.rows.get(entity, 0) + 1
+
+    def _log_static(self, info: RunInfo) -> None:
+        rr = self._rr
+        for entity, (_, name, color) in SERIES.items():
+            self._log(entity, rr.SeriesLines(names=name, colors=[color]), static=True)
+        for entity, (name, color) in LATERAL_SERIES.items():
+            self._log(entity, rr.SeriesLines(names=name, colors=[color]), static=True)
+        self._log(
+            'top_drive/command',
+            rr.SeriesPoints(names='accepted command (rad/s)', colors=[(20, 20, 20)]),
+            static=True,
+        )
+        self._log('lateral/gap', rr.BarChart(np.asarray(info.gap), abscissa=self._x), static=True)
+        self._log('scene', rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        self._log('scene/borehole', borehole_lines(rr, info, self.exaggeration), static=True)
+
+    def _log_lateral(self, sample: Sample) -> None:
+        rr, rec = self._rr, self._rec
+        rec.set_time(TIMELINE, duration=float(sample.time))
+        f = self.exaggeration
+        points = np.column_stack([f * sample.lateral_y, f * sample.lateral_z, -self._x])
+        contact = np.asarray(sample.contact, dtype=bool)
+        radial = np.asarray(sample.radial, dtype=float)
+        self._log('lateral/radial', rr.BarChart(radial, abscissa=self._x))
+        self._log('lateral/max_radial', rr.Scalars(float(radial.max(initial=0.0))))
+        self._log('lateral/contacts', rr.Scalars(float(contact.sum())))
+        self._log(
+            'scene/string',
+            rr.LineStrips3D([points], colors=[(90, 90, 90)], labels=[f'lateral x{f:g}']),
+        )
+        self._log(
+            'scene/contacts',
+            rr.Points3D(points[contact], colors=[(220, 30, 30)], radii=0.01 * f),
+        )
+        if self._contact is None or not np.array_equal(contact, self._contact):
+            self._log('events/contact', rr.TextLog(contact_text(self._x, contact), level='INFO'))
+        self._contact = contact
+
+    def _send(self) -> None:
+        """Send the buffered scalars as columns."""
+        if not self._times:
+            return
+        rr = self._rr
+        times = rr.TimeColumn(TIMELINE, duration=np.asarray(self._times))
+        for entity, values in self._values.items():
+            self._rec.send_columns(entity, [times], rr.Scalars.columns(scalars=values))
+            self.rows[entity] = self.rows.get(entity, 0) + len(values)
+            values.clear()
+        self._times.clear()
+        self._last_send = time.monotonic()
+
+    def _tick(self) -> None:
+        if len(self._times) >= self.batch or (
+            self._times and time.monotonic() - self._last_send >= self.flush_interval
+        ):
+            self._send()
+
+    def _finish(self) -> None:
+        self._send()
+        self._rec.flush()
+
+    def _release(self) -> None:
+        if self._rec is not None:
+            self._rec.disconnect()
+
+
+def spawn_viewer(port: int) -> subprocess.Popen:
+    """Start a rerun viewer listening on 127.0.0.1:port (detached from our stdin)."""
+    cmd = [sys.executable, '-m', 'rerun', '--bind', '127.0.0.1', '--port', str(port)]
+    return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, start_new_session=True)
+
+
+def contact_text(x: np.ndarray, contact: np.ndarray) -> str:
+    """A one-line description of which nodes touch the wall."""
+    if not contact.any():
+        return 'no wall contact'
+    where = x[contact]
+    return f'wall contact at {contact.sum()} nodes, x = {where.min():.0f} to {where.max():.0f} m'
+
+
+def borehole_lines(rr, info: RunInfo, exaggeration: float, rings: int = 9, sides: int = 24):
+    """The borehole wall as rings and four generatrices (lateral scale exaggerated)."""
+    top, bottom = float(info.node_x[0]), float(info.node_x[-1])
+    radius = exaggeration * info.borehole_radius
+    angle = np.linspace(0.0, 2.0 * np.pi, sides + 1)
+    strips = []
+    for depth in np.linspace(top, bottom, rings):
+        ring = np.column_stack([radius * np.cos(angle), radius * np.sin(angle)])
+        strips.append(np.column_stack([ring, np.full(sides + 1, -depth)]))
+    for a in np.arange(4) * np.pi / 2.0:
+        c, s = radius * np.cos(a), radius * np.sin(a)
+        strips.append(np.array([[c, s, -top], [c, s, -bottom]]))
+    return rr.LineStrips3D(strips, colors=[(150, 170, 200)], radii=0.002 * radius)
+
+
+def default_blueprint(rrb, exaggeration: float):
+    """Plots on the left, the 3D string, the profile along the string and events on the right."""
+
+    def plot(name: str, *entities: str):
+        return rrb.TimeSeriesView(name=name, origin='/', contents=list(entities))
+
+    left = rrb.Vertical(
+        plot(
+            'Speeds (rad/s)',
+            'bit/speed',
+            'top_drive/speed',
+            'top_drive/setpoint',
+            'top_drive/command',
+        ),
+        plot('ROP (m/s)', 'bit/rop'),
+        plot('WOB (N)', 'bit/wob'),
+        plot('Torques (N m)', 'bit/tob', 'top_drive/torque'),
+        plot('Hook load (N)', 'top_drive/hook_load'),
+    )
+    right = rrb.Vertical(
+        rrb.Spatial3DView(
+            name=f'String in the borehole (lateral x{exaggeration:g})',
+            origin='scene',
+        ),
+        rrb.BarChartView(
+            name='Radial displacement along the string (m vs x m)',
+            origin='/',
+            contents=['lateral/radial'],
+        ),
+        plot('Lateral', 'lateral/max_radial', 'lateral/contacts'),
+        rrb.TextLogView(name='Events', origin='events'),
+        row_shares=[3, 2, 2, 1],
+    )
+    return rrb.Blueprint(rrb.Horizontal(left, right, column_shares=[1, 1]), collapse_panels=True)

@@ -186,7 +186,9 @@ def _check_number(key: str, value: Any, meta: dict) -> float | int:
         left = '(' if lo_open else '['
         right = ')' if hi_open else ']'
         unit = f' {meta["unit"]}' if meta.get('unit') else ''
-        raise ConfigError(f'{key}: {value!r} is outside the allowed range {left}{lo}, {hi}{right}{unit}')
+        raise ConfigError(
+            f'{key}: {value!r} is outside the allowed range {left}{lo}, {hi}{right}{unit}'
+        )
     return int(value) if integer else float(value)
 
 
@@ -230,8 +232,18 @@ def _value(f: dataclasses.Field, value: Any, key: str):
 _NESTED = {
     c.__name__: c
     for c in (
-        Geometry, Material, Fluid, BitRock, Contact, Damping, Modes, Discretization, Physics,
-        Operation, Integrator, Uncertainty,
+        Geometry,
+        Material,
+        Fluid,
+        BitRock,
+        Contact,
+        Damping,
+        Modes,
+        Discretization,
+        Physics,
+        Operation,
+        Integrator,
+        Uncertainty,
     )
 }
 

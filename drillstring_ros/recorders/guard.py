@@ -85,10 +85,10 @@ def guarded(method: Callable) -> Callable:
             except Exception as exc:  # noqa: BLE001 (never raise into the caller)
                 self._fail(exc)
             finally:
+                # Also on SystemExit/KeyboardInterrupt raised by a signal handler mid-write.
                 self._busy -= 1
-            pending = self._close_pending and not self._busy
-        if pending:
-            self._close_pending = False
-            self.close()
+                if self._close_pending and not self._busy:
+                    self._close_pending = False
+                    self.close()
 
     return run

@@ -10,6 +10,7 @@ message; without ``/top_drive/setpoint`` the setpoint follows the accepted comma
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -24,6 +25,9 @@ from drillstring_ros.recorders import schemas as sc
 from drillstring_ros.recorders.events import Command, Diagnostics, Event, Published
 from drillstring_ros.recorders.mcap_sink import METADATA_NAME, run_info_from_metadata
 from drillstring_ros.sample import Sample
+
+# What reading into the cut-off tail of a file without summary raises.
+TRUNCATION = (McapError, EOFError, struct.error, ValueError)
 
 
 class McapSource:
@@ -47,9 +51,10 @@ class McapSource:
             head = f.read(8)
             if head != b'\x89MCAP0\r\n':
                 raise ValueError(f'{self.path}: not an MCAP file')
+            f.seek(0)
             try:
                 return make_reader(f).get_summary() is not None
-            except (McapError, ValueError, OSError, EOFError):
+            except TRUNCATION:
                 return False
 
     def _metadata(self) -> dict[str, dict[str, str]]:
@@ -59,7 +64,9 @@ class McapSource:
             try:
                 for record in reader.iter_metadata():
                     found[record.name] = dict(record.metadata)
-            except (McapError, EOFError):
+            except TRUNCATION:
+                if self.complete:
+                    raise
                 self.truncated = True
         return found
 
@@ -76,7 +83,9 @@ class McapSource:
             try:
                 for _, channel, message, ros in decoded:
                     yield channel.topic, message.log_time, ros
-            except (McapError, EOFError):
+            except TRUNCATION:
+                if self.complete:
+                    raise
                 self.truncated = True
 
     def _foreign_info(self) -> RunInfo:

@@ -99,7 +99,7 @@ class RerunSink(GuardedSink):
         self._rr = None
         self._rec = None
         self._viewer: subprocess.Popen | None = None
-        self._times: list[float] = []
+        self._times: list[int] = []  # sim_time of buffered samples, ns
         self._values: dict[str, list[float]] = {k: [] for k in SERIES}
         self._last_send = 0.0
         self._contact: np.ndarray | None = None
@@ -134,7 +134,7 @@ class RerunSink(GuardedSink):
     @guarded
     def write(self, sample: Sample, lateral: bool) -> None:
         """Buffer the scalars of one sample; log the lateral state when ``lateral``."""
-        self._times.append(float(sample.time))
+        self._times.append(round(float(sample.time) * 1e9))
         for entity, (attr, _, _) in SERIES.items():
             self._values[entity].append(float(getattr(sample, attr)))
         if lateral:
@@ -144,7 +144,7 @@ class RerunSink(GuardedSink):
     def command(self, stamp: float, speed: float, accepted: bool) -> None:
         """An accepted command is a point on ``top_drive/command``; every one is an event."""
         rr, rec = self._rr, self._rec
-        rec.set_time(TIMELINE, duration=float(stamp))
+        rec.set_time(TIMELINE, duration=sim_duration(stamp))
         if accepted:
             self._log('top_drive/command', rr.Scalars(float(speed)))
             self._log('events/commands', rr.TextLog(f'setpoint {speed:g} rad/s', level='INFO'))
@@ -156,7 +156,7 @@ class RerunSink(GuardedSink):
         """Numbers as ``diagnostics/<key>`` series, texts as text logs; a non-empty
         ``message`` goes to ``diagnostics/message`` (``level`` is not plotted)."""
         rr, rec = self._rr, self._rec
-        rec.set_time(TIMELINE, duration=float(stamp))
+        rec.set_time(TIMELINE, duration=sim_duration(stamp))
         message = str(values.get('message', ''))
         if message:
             self._log('diagnostics/message', rr.TextLog(message))
@@ -192,7 +192,7 @@ class RerunSink(GuardedSink):
 
     def _log_lateral(self, sample: Sample) -> None:
         rr, rec = self._rr, self._rec
-        rec.set_time(TIMELINE, duration=float(sample.time))
+        rec.set_time(TIMELINE, duration=sim_duration(sample.time))
         f = self.exaggeration
         points = np.column_stack([f * sample.lateral_y, f * sample.lateral_z, -self._x])
         contact = np.asarray(sample.contact, dtype=bool)
@@ -217,7 +217,7 @@ class RerunSink(GuardedSink):
         if not self._times:
             return
         rr = self._rr
-        times = rr.TimeColumn(TIMELINE, duration=np.asarray(self._times))
+        times = rr.TimeColumn(TIMELINE, duration=np.asarray(self._times, dtype='timedelta64[ns]'))
         for entity, values in self._values.items():
             self._rec.send_columns(entity, [times], rr.Scalars.columns(scalars=values))
             self.rows[entity] = self.rows.get(entity, 0) + len(values)
@@ -238,6 +238,11 @@ class RerunSink(GuardedSink):
     def _release(self) -> None:
         if self._rec is not None:
             self._rec.disconnect()
+
+
+def sim_duration(t: float) -> np.timedelta64:
+    """Simulation time (s) as an exact ns duration, rounded as the MCAP stamps are."""
+    return np.timedelta64(round(float(t) * 1e9), 'ns')
 
 
 def spawn_viewer(port: int) -> subprocess.Popen:

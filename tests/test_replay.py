@@ -176,3 +176,28 @@ def test_replay_rejects_a_file_that_is_not_mcap(tmp_path):
         run_replay(str(bad))
     with pytest.raises(ValueError, match='no such'):
         run_replay(str(tmp_path / 'missing.mcap'))
+
+
+SAMPLE = Path(__file__).resolve().parents[1] / 'recordings'
+
+
+@pytest.mark.skipif(not (SAMPLE / 'sample.mcap').is_file(), reason='no shipped sample recording')
+def test_shipped_sample_replays_as_its_rrd(tmp_path):
+    """recordings/sample.mcap (a simulation) replays into the content of recordings/sample.rrd."""
+    out = tmp_path / 'sample_replay.rrd'
+    assert run_replay(str(SAMPLE / 'sample.mcap'), '--rrd', str(out)) == 0
+    live_rows, live_static = entity_rows(SAMPLE / 'sample.rrd')
+    replay_rows, replay_static = entity_rows(out)
+    assert replay_rows == live_rows and replay_static == live_static
+    from rosbags.rosbag2.storage_mcap import McapReader
+
+    reader = McapReader(SAMPLE / 'sample.mcap')
+    reader.open()
+    counts = {c.topic: c.msgcount for c in reader.connections}
+    reader.close()
+    assert live_rows['/bit/speed'] == counts['/bit/state'] > 100
+    assert live_rows['/scene/string'] == counts['/drillstring/lateral'] > 10
+    t_live, v_live = column(SAMPLE / 'sample.rrd', '/bit/wob', 'Scalars:scalars')
+    t_replay, v_replay = column(out, '/bit/wob', 'Scalars:scalars')
+    np.testing.assert_array_equal(t_live, t_replay)
+    np.testing.assert_array_equal(np.concatenate(v_live), np.concatenate(v_replay))

@@ -101,6 +101,8 @@ class RerunSink(GuardedSink):
         self._viewer: subprocess.Popen | None = None
         self._times: list[int] = []  # sim_time of buffered samples, ns
         self._values: dict[str, list[float]] = {k: [] for k in SERIES}
+        self._lat_times: list[int] = []  # sim_time of buffered lateral samples, ns
+        self._lat_values: dict[str, list[float]] = {k: [] for k in LATERAL_SERIES}
         self._last_send = 0.0
         self._contact: np.ndarray | None = None
         self._x = np.zeros(0)
@@ -198,8 +200,9 @@ class RerunSink(GuardedSink):
         contact = np.asarray(sample.contact, dtype=bool)
         radial = np.asarray(sample.radial, dtype=float)
         self._log('lateral/radial', rr.BarChart(radial, abscissa=self._x))
-        self._log('lateral/max_radial', rr.Scalars(float(radial.max(initial=0.0))))
-        self._log('lateral/contacts', rr.Scalars(float(contact.sum())))
+        self._lat_times.append(round(float(sample.time) * 1e9))
+        self._lat_values['lateral/max_radial'].append(float(radial.max(initial=0.0)))
+        self._lat_values['lateral/contacts'].append(float(contact.sum()))
         self._log(
             'scene/string',
             rr.LineStrips3D([points], colors=[(90, 90, 90)], labels=[f'lateral x{f:g}']),
@@ -214,15 +217,16 @@ class RerunSink(GuardedSink):
 
     def _send(self) -> None:
         """Send the buffered scalars as columns."""
-        if not self._times:
-            return
-        rr = self._rr
-        times = rr.TimeColumn(TIMELINE, duration=np.asarray(self._times, dtype='timedelta64[ns]'))
-        for entity, values in self._values.items():
-            self._rec.send_columns(entity, [times], rr.Scalars.columns(scalars=values))
-            self.rows[entity] = self.rows.get(entity, 0) + len(values)
-            values.clear()
-        self._times.clear()
+        for stamps, series in ((self._times, self._values), (self._lat_times, self._lat_values)):
+            if not stamps:
+                continue
+            rr = self._rr
+            times = rr.TimeColumn(TIMELINE, duration=np.asarray(stamps, dtype='timedelta64[ns]'))
+            for entity, values in series.items():
+                self._rec.send_columns(entity, [times], rr.Scalars.columns(scalars=values))
+                self.rows[entity] = self.rows.get(entity, 0) + len(values)
+                values.clear()
+            stamps.clear()
         self._last_send = time.monotonic()
 
     def _tick(self) -> None:

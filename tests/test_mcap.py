@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -312,10 +313,11 @@ def test_sigkill_loses_at_most_about_a_second(tmp_path):
     with path.open('rb') as f:
         with pytest.raises(Exception):  # noqa: B017 (no footer: the seeking reader refuses it)
             make_reader(f).get_summary()
-    stamps = []
+    stamps, total = [], 0
     with path.open('rb') as f:
         try:
             for _, channel, message in NonSeekingReader(f).iter_messages(log_time_order=False):
+                total += 1
                 if channel.topic == '/bit/state':
                     stamps.append(message.log_time * 1e-9)
         except Exception:  # noqa: BLE001 (the truncated tail)
@@ -325,6 +327,27 @@ def test_sigkill_loses_at_most_about_a_second(tmp_path):
     assert stamps[0] == pytest.approx(0.01)
     assert len(stamps) == round(stamps[-1] * 100)
     assert stamps[-1] >= written - 1.0, (stamps[-1], written)
+    cli = rerun_cli()
+    if cli is not None:  # rerun's own MCAP reader recovers the same messages
+        env = rerun_env(tmp_path)
+        check = subprocess.run(
+            cli + ['mcap', 'check', '--recover', str(path)],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert check.returncode == 0, check.stdout + check.stderr
+        info = subprocess.run(
+            cli + ['mcap', 'info', '--recover', str(path)],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert info.returncode == 0, info.stderr
+        recovered = re.search(r'^\s*Messages\s+(\d+)\s*$', info.stdout, re.MULTILINE)
+        assert recovered and int(recovered.group(1)) == total
 
 
 def test_sigterm_close_gives_a_complete_file(tmp_path):
@@ -435,3 +458,29 @@ def test_close_requested_inside_a_write_runs_after_it(tmp_path):
         ['/bit/state', '/top_drive/state', '/drillstring/lateral', '/top_drive/setpoint', '/clock']
     )
     assert len(messages) == 5
+
+
+def test_rclpy_deserializes_every_message(tmp_path):
+    """The CDR bytes are what ROS 2 itself reads (rclpy + the built drillstring_msgs)."""
+    import importlib
+
+    serialization = pytest.importorskip('rclpy.serialization')
+    pytest.importorskip('drillstring_msgs.msg')
+    path = tmp_path / 'run.mcap'
+    sink, events, _ = record(path, duration=1.0)
+    samples = [e.sample for e in events if isinstance(e, Published)]
+    decoded: dict[str, list] = {}
+    with path.open('rb') as f:
+        reader = make_reader(f)
+        for schema, channel, message in reader.iter_messages(log_time_order=True):
+            package, _, name = schema.name.split('/')
+            cls = getattr(importlib.import_module(f'{package}.msg'), name)
+            msg = serialization.deserialize_message(message.data, cls)
+            decoded.setdefault(channel.topic, []).append(msg)
+    assert {k: len(v) for k, v in decoded.items()} == sink.counts
+    assert [m.speed for m in decoded['/bit/state']] == [s.bit_speed for s in samples]
+    assert [m.hook_load for m in decoded['/top_drive/state']] == [s.hook_load for s in samples]
+    lateral = decoded['/drillstring/lateral'][0]
+    assert list(lateral.contact) == [bool(c) for c in samples[9].contact]
+    assert decoded['/clock'][-1].clock.sec == 1
+    assert decoded['/diagnostics'][0].status[0].name == 'drillstring_sim'

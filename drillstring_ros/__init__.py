@@ -5,7 +5,30 @@ is pure numpy/scipy and imports neither rclpy, rerun nor mcap.
 """
 
 from drillstring_ros.config import Config, ConfigError, load_config
+from drillstring_ros.fem import build_model
+from drillstring_ros.germ import sample_germ
+from drillstring_ros.modal import modal_analysis
 
 __version__ = '0.1.0'
 
-__all__ = ['Config', 'ConfigError', 'load_config', '__version__']
+__all__ = [
+    'Config',
+    'ConfigError',
+    'Sample',
+    'Simulator',
+    'SolverError',
+    'build_model',
+    'load_config',
+    'modal_analysis',
+    'sample_germ',
+    '__version__',
+]
+
+
+def __getattr__(name: str):
+    # The simulator pulls in numba: import it on first use only.
+    if name in ('Simulator', 'SolverError', 'Sample'):
+        from drillstring_ros import simulator
+
+        return getattr(simulator, name)
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')

@@ -1,0 +1,378 @@
+"""Nonlinear forces of eq. 10 in reduced coordinates: finite strain, gyroscopic, borehole contact.
+
+The generalized coordinates are mapped to nodal fields per family (axial u, torsion θx, the xy
+plane (v, θz) and the xz plane (w, θy)), the forces are computed element by element at the
+Gauss points in a compiled kernel, and the nodal forces are projected back on the modes.
+
+- f_se: minus the gradient of the higher-order strain energy U'_NL of DERIVATIONS.md section
+  3.3, with the prestress split: the E A/2 u_S' P part is the geometric stiffness K_g (linear,
+  already in K) and is not counted here; u_S' = N_eff / (E A) elsewhere (torsion coupling).
+- f_ke: Lagrange forces of the gyroscopic energy T'_NL = 1/2 rho Ip tx_dot (tz ty_dot -
+  ty tz_dot) (DERIVATIONS.md section 3.4).
+- f_ip: at every laterally free node, a radial spring k_ip (r - r_c) beyond the radial gap
+  r_c = (D_ch - D_o)/2 and a rubbing torque -mu k_ip (r - r_c) D_o/2 sgn(tx_dot), with the sign
+  smoothed as s / sqrt(s^2 + eps^2).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from drillstring_ros.config import Config
+
+U, V, TZ, W, TY, TX = range(6)
+
+# Local element DOF indices (u1 v1 θz1 w1 θy1 θx1 u2 v2 θz2 w2 θy2 θx2) per family.
+LOCAL_U = [0, 6]
+LOCAL_TX = [5, 11]
+LOCAL_Y = [1, 2, 7, 8]
+LOCAL_Z = [3, 4, 9, 10]
+
+
+@njit(cache=True)
+def nodal_forces(
+    ua,
+    ut,
+    uy,
+    uz,
+    tab,
+    consts,
+    wts,
+    gap,
+    radius,
+    lat_free,
+    contact_par,
+    flags,
+    fa,
+    ft,
+    fy,
+    fz,
+    touching,
+):
+    """Nodal nonlinear forces from nodal fields (columns: displacement, velocity, acceleration).
+
+    ua, ut (n_nodes, 3); uy, uz (2 n_nodes, 3) interleaved (v, θz) and (w, θy). ``tab`` is a
+    tuple of shape tables (n_el, n_g, k): du, tx, dtx, dv, tz, dtz, dw, ty, dty. Outputs fa, ft
+    (n_nodes,), fy, fz (2 n_nodes,), touching (n_nodes,) are overwritten.
+    """
+    t_du, t_tx, t_dtx, t_dv, t_tz, t_dtz, t_dw, t_ty, t_dty = tab
+    finite_strain, gyroscopic, impacts = flags[0], flags[1], flags[2]
+    fa[:] = 0.0
+    ft[:] = 0.0
+    fy[:] = 0.0
+    fz[:] = 0.0
+    n_el, n_g = wts.shape
+    if finite_strain or gyroscopic:
+        for e in range(n_el):
+            for g in range(n_g):
+                du = t_du[e, g, 0] * ua[e, 0] + t_du[e, g, 1] * ua[e + 1, 0]
+                tx = t_tx[e, g, 0] * ut[e, 0] + t_tx[e, g, 1] * ut[e + 1, 0]
+                dtx = t_dtx[e, g, 0] * ut[e, 0] + t_dtx[e, g, 1] * ut[e + 1, 0]
+                txd = t_tx[e, g, 0] * ut[e, 1] + t_tx[e, g, 1] * ut[e + 1, 1]
+                txdd = t_tx[e, g, 0] * ut[e, 2] + t_tx[e, g, 1] * ut[e + 1, 2]
+                dv = tz = dtz = tzd = tzdd = 0.0
+                dw = ty = dty = tyd = tydd = 0.0
+                for j in range(4):
+                    r = 2 * e + j
+                    dv += t_dv[e, g, j] * uy[r, 0]
+                    tz += t_tz[e, g, j] * uy[r, 0]
+                    dtz += t_dtz[e, g, j] * uy[r, 0]
+                    tzd += t_tz[e, g, j] * uy[r, 1]
+                    tzdd += t_tz[e, g, j] * uy[r, 2]
+                    dw += t_dw[e, g, j] * uz[r, 0]
+                    ty += t_ty[e, g, j] * uz[r, 0]
+                    dty += t_dty[e, g, j] * uz[r, 0]
+                    tyd += t_ty[e, g, j] * uz[r, 1]
+                    tydd += t_ty[e, g, j] * uz[r, 2]
+                em = consts[0, e]
+                a = consts[1, e]
+                ii = consts[2, e]
+                ip = consts[3, e]
+                i4 = consts[4, e]
+                wgt = wts[e, g]
+                g_du = g_tx = g_dtx = g_dv = g_dtz = g_dw = g_dty = 0.0
+                h_tx = h_ty = h_tz = 0.0
+                if finite_strain:
+                    sn = math.sin(tx)
+                    cs = math.cos(tx)
+                    p = dv * dv + dw * dw
+                    s_t = dtz * (dv * sn - dw * cs) - dty * (dv * cs + dw * sn)
+                    dtx2 = dtx * dtx
+                    us = consts[6 + g, e]
+                    g_du = em * (0.5 * a * p + 0.5 * ip * dtx2)
+                    g_tx = em * ii * dtx * (dtz * (dv * cs + dw * sn) + dty * (dv * sn - dw * cs))
+                    g_dtx = em * (
+                        ip * dtx * (us + du) + ip * dtx * p + 0.5 * i4 * dtx2 * dtx + ii * s_t
+                    )
+                    g_dv = em * (
+                        a * du * dv
+                        + 0.5 * a * p * dv
+                        + ip * dtx2 * dv
+                        + ii * dtx * (dtz * sn - dty * cs)
+                    )
+                    g_dtz = em * ii * dtx * (dv * sn - dw * cs)
+                    g_dw = em * (
+                        a * du * dw
+                        + 0.5 * a * p * dw
+                        + ip * dtx2 * dw
+                        - ii * dtx * (dtz * cs + dty * sn)
+                    )
+                    g_dty = -em * ii * dtx * (dv * cs + dw * sn)
+                if gyroscopic:
+                    rip = consts[5, e] * ip
+                    h_tx = -0.5 * rip * (tz * tydd - ty * tzdd)
+                    h_ty = -rip * (txd * tzd + 0.5 * txdd * tz)
+                    h_tz = rip * (txd * tyd + 0.5 * txdd * ty)
+                for k in range(2):
+                    fa[e + k] -= wgt * g_du * t_du[e, g, k]
+                    ft[e + k] += wgt * ((h_tx - g_tx) * t_tx[e, g, k] - g_dtx * t_dtx[e, g, k])
+                for j in range(4):
+                    r = 2 * e + j
+                    fy[r] += wgt * (
+                        -g_dv * t_dv[e, g, j] + h_tz * t_tz[e, g, j] - g_dtz * t_dtz[e, g, j]
+                    )
+                    fz[r] += wgt * (
+                        -g_dw * t_dw[e, g, j] + h_ty * t_ty[e, g, j] - g_dty * t_dty[e, g, j]
+                    )
+    k_ip, mu, eps = contact_par[0], contact_par[1], contact_par[2]
+    for i in range(ua.shape[0]):
+        touching[i] = False
+        if not lat_free[i]:
+            continue
+        vy = uy[2 * i, 0]
+        wz = uz[2 * i, 0]
+        r = math.sqrt(vy * vy + wz * wz)
+        pen = r - gap[i]
+        if pen > 0.0:
+            touching[i] = True
+            if impacts:
+                fn = k_ip * pen
+                fy[2 * i] -= fn * vy / r
+                fz[2 * i] -= fn * wz / r
+                txd = ut[i, 1]
+                ft[i] -= mu * fn * radius[i] * txd / math.sqrt(txd * txd + eps * eps)
+
+
+@njit(cache=True)
+def modal_forces(
+    q, v, acc, fam, tab, consts, wts, gap, radius, lat_free, contact_par, flags, work, touching
+):
+    """Reduced nonlinear force (n,) for generalized displacement, velocity, acceleration.
+
+    ``fam`` = (ia, it, iy, iz, phia, phit, phiy, phiz): column indices of each family and the
+    nodal mode blocks; ``work`` = (fa, ft, fy, fz) scratch arrays.
+    """
+    ia, it, iy, iz, phia, phit, phiy, phiz = fam
+    fa, ft, fy, fz = work
+
+    def nodal(cols, phib):
+        m = np.empty((cols.size, 3))
+        for k in range(cols.size):
+            m[k, 0] = q[cols[k]]
+            m[k, 1] = v[cols[k]]
+            m[k, 2] = acc[cols[k]]
+        return phib @ m
+
+    ua = nodal(ia, phia)
+    ut = nodal(it, phit)
+    uy = nodal(iy, phiy)
+    uz = nodal(iz, phiz)
+    nodal_forces(
+        ua,
+        ut,
+        uy,
+        uz,
+        tab,
+        consts,
+        wts,
+        gap,
+        radius,
+        lat_free,
+        contact_par,
+        flags,
+        fa,
+        ft,
+        fy,
+        fz,
+        touching,
+    )
+    f = np.zeros(q.size)
+    f[ia] = phia.T @ fa
+    f[it] = phit.T @ ft
+    f[iy] = phiy.T @ fy
+    f[iz] = phiz.T @ fz
+    return f
+
+
+@njit(cache=True)
+def _strain_energy(q, fam, tab, consts, wts):
+    ia, it, iy, iz, phia, phit, phiy, phiz = fam
+    t_du, t_tx, t_dtx, t_dv, t_tz, t_dtz, t_dw, t_ty, t_dty = tab
+    ua = phia @ q[ia]
+    ut = phit @ q[it]
+    uy = phiy @ q[iy]
+    uz = phiz @ q[iz]
+    total = 0.0
+    n_el, n_g = wts.shape
+    for e in range(n_el):
+        for g in range(n_g):
+            du = t_du[e, g, 0] * ua[e] + t_du[e, g, 1] * ua[e + 1]
+            tx = t_tx[e, g, 0] * ut[e] + t_tx[e, g, 1] * ut[e + 1]
+            dtx = t_dtx[e, g, 0] * ut[e] + t_dtx[e, g, 1] * ut[e + 1]
+            dv = dtz = dw = dty = 0.0
+            for j in range(4):
+                dv += t_dv[e, g, j] * uy[2 * e + j]
+                dtz += t_dtz[e, g, j] * uy[2 * e + j]
+                dw += t_dw[e, g, j] * uz[2 * e + j]
+                dty += t_dty[e, g, j] * uz[2 * e + j]
+            em, a, ii, ip, i4 = (
+                consts[0, e],
+                consts[1, e],
+                consts[2, e],
+                consts[3, e],
+                consts[4, e],
+            )
+            p = dv * dv + dw * dw
+            s_t = dtz * (dv * math.sin(tx) - dw * math.cos(tx)) - dty * (
+                dv * math.cos(tx) + dw * math.sin(tx)
+            )
+            dens = em * (
+                0.5 * a * du * p
+                + a * p * p / 8.0
+                + 0.5 * ip * dtx * dtx * (consts[6 + g, e] + du)
+                + 0.5 * ip * dtx * dtx * p
+                + i4 * dtx**4 / 8.0
+                + ii * dtx * s_t
+            )
+            total += wts[e, g] * dens
+    return total
+
+
+class NonlinearForces:
+    """Compiled-kernel data for Phi^T f_NL(Phi q, Phi v, Phi a) of one modal basis."""
+
+    def __init__(self, config: Config, basis) -> None:
+        model = basis.model
+        phi = basis.phi
+        gauss = model.gauss
+        n_nodes = len(model.x)
+        nodes = np.arange(n_nodes)
+        fam = basis.family
+        plane = basis.plane
+
+        def cols(mask):
+            return np.ascontiguousarray(np.flatnonzero(mask), dtype=np.int64)
+
+        ia = cols(fam == 'axial')
+        it = cols(fam == 'torsional')
+        iy = cols((fam == 'lateral') & (plane == 'y'))
+        iz = cols((fam == 'lateral') & (plane == 'z'))
+        rows_y = np.ravel(np.column_stack([6 * nodes + V, 6 * nodes + TZ]))
+        rows_z = np.ravel(np.column_stack([6 * nodes + W, 6 * nodes + TY]))
+
+        def block(rows, c):
+            return np.ascontiguousarray(phi[np.ix_(rows, c)])
+
+        self.fam = (
+            ia,
+            it,
+            iy,
+            iz,
+            block(6 * nodes + U, ia),
+            block(6 * nodes + TX, it),
+            block(rows_y, iy),
+            block(rows_z, iz),
+        )
+
+        def table(kind, f, local):
+            return np.ascontiguousarray(getattr(gauss, kind)[f][:, :, local])
+
+        self.tab = (
+            table('dN', 'u', LOCAL_U),
+            table('N', 'tx', LOCAL_TX),
+            table('dN', 'tx', LOCAL_TX),
+            table('dN', 'v', LOCAL_Y),
+            table('N', 'tz', LOCAL_Y),
+            table('dN', 'tz', LOCAL_Y),
+            table('dN', 'w', LOCAL_Z),
+            table('N', 'ty', LOCAL_Z),
+            table('dN', 'ty', LOCAL_Z),
+        )
+        self.weights = np.ascontiguousarray(gauss.weights)
+        e_a = np.asarray(model.E) * np.asarray(model.A)
+        strain = np.asarray(model.tension) / e_a[:, None]  # (n_el, n_g) u_S' at Gauss points
+        self.consts = np.ascontiguousarray(
+            np.vstack([model.E, model.A, model.I, model.Ip, model.I4, model.rho, strain.T])
+        )
+        phys = config.physics
+        lateral = phys.lateral and iy.size > 0
+        self.flags = np.array(
+            [
+                phys.finite_strain and lateral,
+                phys.gyroscopic and lateral,
+                phys.impacts and lateral and config.contact.stiffness > 0.0,
+            ]
+        )
+        self.radius = _node_outer_radius(model)
+        self.gap = config.geometry.borehole_diameter / 2.0 - self.radius
+        self.lat_free = np.ascontiguousarray(model.free[6 * nodes + V])
+        self.contact_par = np.array(
+            [config.contact.stiffness, config.contact.friction, config.contact.smoothing_speed]
+        )
+        self.n = phi.shape[1]
+        self.work = (
+            np.zeros(n_nodes),
+            np.zeros(n_nodes),
+            np.zeros(2 * n_nodes),
+            np.zeros(2 * n_nodes),
+        )
+        self.node_v = np.ascontiguousarray(phi[6 * nodes + V])
+        self.node_w = np.ascontiguousarray(phi[6 * nodes + W])
+
+    def args(self) -> tuple:
+        """Arguments of ``modal_forces`` after (q, v, acc)."""
+        return (
+            self.fam,
+            self.tab,
+            self.consts,
+            self.weights,
+            self.gap,
+            self.radius,
+            self.lat_free,
+            self.contact_par,
+            self.flags,
+            self.work,
+        )
+
+    def evaluate(self, q: np.ndarray, v: np.ndarray, acc: np.ndarray):
+        """Reduced nonlinear force (n,) and per-node contact flags."""
+        touching = np.zeros(len(self.gap), dtype=np.bool_)
+        f = modal_forces(
+            np.ascontiguousarray(q, dtype=float),
+            np.ascontiguousarray(v, float),
+            np.ascontiguousarray(acc, float),
+            *self.args(),
+            touching,
+        )
+        return f, touching
+
+    def strain_energy(self, q: np.ndarray) -> float:
+        """Higher-order strain energy (J) at generalized displacement q, same quadrature."""
+        return float(
+            _strain_energy(
+                np.ascontiguousarray(q, dtype=float), self.fam, self.tab, self.consts, self.weights
+            )
+        )
+
+
+def _node_outer_radius(model) -> np.ndarray:
+    """Outer radius (m) at each node: the larger of the adjacent elements'."""
+    do = np.asarray(model.Do, dtype=float)
+    r = np.empty(len(model.x))
+    r[0] = do[0] / 2.0
+    r[-1] = do[-1] / 2.0
+    r[1:-1] = np.maximum(do[:-1], do[1:]) / 2.0
+    return r

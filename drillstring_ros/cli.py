@@ -15,6 +15,7 @@ COMMANDS = {
     'simulate': 'one deterministic or stochastic run, as fast as possible',
     'montecarlo': 'Monte Carlo statistics and figures of the stochastic model',
     'replay': 'an MCAP recording into rerun with the live-run layout',
+    'stickslip': 'stick-slip map over initial WOB and top-drive speed',
 }
 
 

@@ -59,7 +59,7 @@ class RunSummary:
     def add(self, s: Sample) -> None:
         """Account for one sample (ignored while ``time <= transient``)."""
         self.depth = s.depth
-        if s.time <= self.transient:
+        if s.time <= self.transient + 1e-9:
             return
         if self.n == 0:
             self.first_time = s.time

@@ -1,0 +1,120 @@
+"""Real-time factor of the full paper model on one core, and the per-step cost split.
+
+Run: ``python benchmarks/bench_simulator.py [--duration S] [--dt DT]``. Prints the real-time
+factor (simulated seconds per wall second) and what one step costs in its parts, so that the
+next optimization is obvious. Nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+import drillstring_ros as ds
+from drillstring_ros.bitrock import solve_on_bottom
+from drillstring_ros.config import replace
+from drillstring_ros.forces import modal_forces, nodal_forces
+
+
+def per_call(fn, repeat: int) -> float:
+    """Mean wall time of one call, s (best of three batches)."""
+    best = np.inf
+    for _ in range(3):
+        t = time.perf_counter()
+        for _ in range(repeat):
+            fn()
+        best = min(best, (time.perf_counter() - t) / repeat)
+    return best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument('--duration', type=float, default=20.0, help='simulated seconds')
+    parser.add_argument('--dt', type=float, default=None, help='time step, s')
+    args = parser.parse_args()
+    cfg = ds.load_config()
+    if args.dt:
+        cfg = replace(cfg, integrator={'dt': args.dt})
+    with threadpool_limits(1):
+        t = time.perf_counter()
+        sim = ds.Simulator(cfg)
+        build = time.perf_counter() - t
+        sim.step(0.05)  # compile / load the cached kernels
+        t = time.perf_counter()
+        k = 0
+        while sim.time < args.duration - 1e-9:
+            k += 1
+            sim.step(0.05 + k * 0.01)
+        wall = time.perf_counter() - t
+        simulated = sim.time - 0.05
+        stats = sim.stats
+        step_cost = wall / stats.steps
+
+        f = sim.forces
+        q, v, a = sim._q.copy(), sim._v.copy(), sim._a.copy()
+        touch = np.zeros(len(f.gap), dtype=np.bool_)
+        t_modal = per_call(lambda: modal_forces(q, v, a, *f.args(), touch), 2000)
+        fam = f.fam
+        ua = fam[4] @ np.stack([q[fam[0]], v[fam[0]], a[fam[0]]], axis=1)
+        ut = fam[5] @ np.stack([q[fam[1]], v[fam[1]], a[fam[1]]], axis=1)
+        uy = fam[6] @ np.stack([q[fam[2]], v[fam[2]], a[fam[2]]], axis=1)
+        uz = fam[7] @ np.stack([q[fam[3]], v[fam[3]], a[fam[3]]], axis=1)
+        work = f.work
+        t_kernel = per_call(
+            lambda: nodal_forces(
+                ua,
+                ut,
+                uy,
+                uz,
+                f.tab,
+                f.consts,
+                f.weights,
+                f.gap,
+                f.radius,
+                f.lat_free,
+                f.contact_par,
+                f.flags,
+                *work,
+                touch,
+            ),
+            2000,
+        )
+        ops = sim._operators(sim.dt)
+        rhs = np.random.default_rng(0).normal(size=q.size)
+        t_solve = per_call(lambda: ops.P @ rhs + ops.c * 1.0, 5000)
+        law = sim.law
+        t_bit = per_call(
+            lambda: solve_on_bottom(
+                2.6e-3, 5.0, ops.Wb, 1e5, law.params, law.germ, 5.0, 1e5, 1e-9, 60
+            ),
+            5000,
+        )
+    us = 1e6
+    print(
+        f'model: {sim.basis.n_modes} modes, {len(sim.node_positions) - 1} elements, '
+        f'dt = {sim.dt * 1e3:.3g} ms, build {build:.2f} s'
+    )
+    print(
+        f'simulated {simulated:.1f} s in {wall:.2f} s of wall time: real-time factor '
+        f'{simulated / wall:.1f} (target >= 5, aim 20)'
+    )
+    print(
+        f'per step {step_cost * us:.1f} us, {stats.mean_iterations:.2f} fixed-point iterations '
+        f'per step (max {stats.max_iterations}), {stats.halvings} halvings'
+    )
+    print('per iteration:')
+    print(f'  nonlinear forces (kernel)          {t_kernel * us:7.1f} us')
+    print(f'  modal <-> nodal projections        {(t_modal - t_kernel) * us:7.1f} us')
+    print(f'  constrained solve (P r + c theta)  {t_solve * us:7.1f} us')
+    print(f'  bit-rock Newton solve              {t_bit * us:7.1f} us')
+    rest = step_cost - stats.mean_iterations * (t_modal + t_solve + t_bit)
+    print(
+        f'per step, outside the iterations (history, updates, call overhead) {rest * us:7.1f} us'
+    )
+
+
+if __name__ == '__main__':
+    main()

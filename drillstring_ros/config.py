@@ -118,10 +118,11 @@ class Discretization:
 
 @dataclass(frozen=True)
 class Physics:
-    lateral: bool = True
-    finite_strain: bool = True
-    gyroscopic: bool = True
-    impacts: bool = True
+    lateral: bool
+    finite_strain: bool
+    gyroscopic: bool
+    impacts: bool
+    bit_rock: bool
 
 
 @dataclass(frozen=True)
@@ -129,6 +130,7 @@ class Operation:
     top_speed: float = _num(-100.0, 100.0, unit='rad/s')
     initial_wob: float = _num(0.0, unit='N')
     initial_lateral_deflection: float = _num(0.0, unit='m')
+    initial_twist: bool
     max_top_speed: float = _num(0.0, 100.0, lo_open=True, unit='rad/s')
     max_top_accel: float = _num(0.0, lo_open=True, unit='rad/s^2')
 
@@ -186,7 +188,9 @@ def _check_number(key: str, value: Any, meta: dict) -> float | int:
         left = '(' if lo_open else '['
         right = ')' if hi_open else ']'
         unit = f' {meta["unit"]}' if meta.get('unit') else ''
-        raise ConfigError(f'{key}: {value!r} is outside the allowed range {left}{lo}, {hi}{right}{unit}')
+        raise ConfigError(
+            f'{key}: {value!r} is outside the allowed range {left}{lo}, {hi}{right}{unit}'
+        )
     return int(value) if integer else float(value)
 
 
@@ -230,8 +234,18 @@ def _value(f: dataclasses.Field, value: Any, key: str):
 _NESTED = {
     c.__name__: c
     for c in (
-        Geometry, Material, Fluid, BitRock, Contact, Damping, Modes, Discretization, Physics,
-        Operation, Integrator, Uncertainty,
+        Geometry,
+        Material,
+        Fluid,
+        BitRock,
+        Contact,
+        Damping,
+        Modes,
+        Discretization,
+        Physics,
+        Operation,
+        Integrator,
+        Uncertainty,
     )
 }
 

@@ -15,7 +15,6 @@ from drillstring_ros.config import Config
 from drillstring_ros.elements import (
     EXACT_POINTS,
     N_DOF_NODE,
-    TX,
     TY,
     TZ,
     ElementOperators,
@@ -226,16 +225,3 @@ def build_model(config: Config) -> FEModel:
         flow=flow,
         stabilizer_nodes=stab_nodes,
     )
-
-
-def family_dofs(n_nodes: int) -> dict[str, np.ndarray]:
-    """Global DOF indices of each field over all nodes: 'u', 'tx', 'v', 'tz', 'w', 'ty'."""
-    base = N_DOF_NODE * np.arange(n_nodes)
-    return {
-        'u': base + U,
-        'v': base + V,
-        'tz': base + TZ,
-        'w': base + W,
-        'ty': base + TY,
-        'tx': base + TX,
-    }

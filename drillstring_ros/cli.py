@@ -19,14 +19,17 @@ COMMANDS = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every subcommand."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser; only ``command``'s module is imported (all when None)."""
     parser = argparse.ArgumentParser(
         prog='drillstring', description='Stochastic nonlinear drill-string simulator (offline).'
     )
     parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
     for name, summary in COMMANDS.items():
+        if command not in (None, name):
+            sub.add_parser(name, help=summary)
+            continue
         module = importlib.import_module(f'drillstring_ros.commands.{name}')
         p = sub.add_parser(name, help=summary, description=module.__doc__)
         module.add_arguments(p)
@@ -36,7 +39,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the process exit code."""
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    command = next((a for a in argv if a in COMMANDS), '')
+    args = build_parser(command).parse_args(argv)
     try:
         return int(args.run(args) or 0)
     except ConfigError as exc:

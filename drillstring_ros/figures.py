@@ -45,8 +45,10 @@ def spectrum_figure(stats: EnsembleStats, signal: str) -> Figure:
     label, unit, factor = DISPLAY[signal]
     fig = Figure(figsize=(7.0, 4.5), layout='constrained')
     ax = fig.subplots()
-    _band(ax, stats.spectrum[signal], factor)
-    ax.set_yscale('log')
+    band = stats.spectrum[signal]
+    _band(ax, band, factor)
+    if np.any(band.upper > 0.0):  # a signal that never moved (e.g. lateral off) stays linear
+        ax.set_yscale('log')
     ax.set_xlim(0.0, stats.spec.f_max)
     ax.set_xlabel('frequency (Hz)')
     ax.set_ylabel(f'|FFT| of the {label} ({unit})')
@@ -121,8 +123,10 @@ def mean_rop_figure(stats: EnsembleStats) -> Figure:
     if np.isfinite(stats.mean_rop_mean_model):
         ax.axvline(stats.mean_rop_mean_model * 1e3, **MEAN_MODEL)
     ax.axvline(rop.mean(), **STOCH_MEAN)
-    for q in np.quantile(rop, [0.025, 0.975]):
-        ax.axvline(q, color='0.5', lw=0.8, ls=':')
+    for n, q in enumerate(np.quantile(rop, [0.025, 0.975])):
+        ax.axvline(
+            q, color='0.5', lw=0.8, ls=':', label='2.5 % and 97.5 % quantiles' if n else None
+        )
     ax.set_xlabel('mean ROP (mm/s)')
     ax.set_ylabel('probability density (s/mm)')
     ax.set_title(_title(stats, 'mean ROP'))

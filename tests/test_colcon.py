@@ -12,7 +12,6 @@ import pytest
 from conftest import REPO
 
 NODE_NAME = 'drillstring_sim'
-NODE_MISSING = not (REPO / 'drillstring_ros' / 'node.py').is_file()
 
 SOURCED_PROBE = """
 import drillstring_msgs.msg, drillstring_ros
@@ -97,7 +96,6 @@ def test_the_sourced_workspace_resolves_to_the_colcon_install(
         assert Path(module_file).is_relative_to(colcon_install), module_file
 
 
-@pytest.mark.skipif(NODE_MISSING, reason='drillstring_ros/node.py is not on this branch yet')
 def test_the_colcon_built_sim_starts_the_node(
     colcon_install: Path, ros_env, start_process, wait_for_node
 ) -> None:

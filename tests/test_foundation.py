@@ -11,14 +11,12 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 from conftest import REPO, VENV
 
 sys.path.insert(0, str(REPO / 'scripts'))
 import fix_cmake_paths  # noqa: E402
 
 NODE_NAME = 'drillstring_sim'
-NODE_MISSING = not (REPO / 'drillstring_ros' / 'node.py').is_file()
 QUIET_SIM_ARGS = ['--ros-args', '-p', "mcap_path:=''", '-p', 'rerun:=off']
 
 PREFIX_PROBE = """
@@ -52,7 +50,6 @@ def test_package_prefix_resolves_to_the_venv_with_an_executable_sim(
     assert (VENV / 'share' / 'drillstring_ros' / 'package.xml').is_file()
 
 
-@pytest.mark.skipif(NODE_MISSING, reason='drillstring_ros/node.py is not on this branch yet')
 def test_sim_launcher_starts_the_node_and_stops_on_sigint(
     ros_env, venv_python, run_checked, start_process, wait_for_node
 ) -> None:

@@ -65,7 +65,7 @@ operation:
   max_top_accel: 2.0              # rad/s^2, top-drive acceleration limit
 
 integrator:                       # implicit Newmark with predictor and fixed point
-  dt: 0.001                       # s
+  dt: 0.002                       # s (convergence study: docs/dynamics.md)
   tolerance: 1.0e-8               # relative change of the generalized coordinates per iteration
   max_iterations: 30              # per step, then the step is halved
   newmark_beta: 0.25              # average acceleration

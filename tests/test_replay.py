@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 pytest.importorskip('mcap_ros2')
-pytest.importorskip('rerun')
+rr = pytest.importorskip('rerun')
 
 from test_rerun import column, entity_rows, expected_rows, rerun_cli  # noqa: E402
 
@@ -30,6 +30,15 @@ DURATION = 6.0
 def rerun_home(tmp_path, monkeypatch):
     monkeypatch.setenv('HOME', str(tmp_path))
     monkeypatch.setenv('XDG_CONFIG_HOME', str(tmp_path / '.config'))
+
+
+def components(path: Path) -> dict[str, set[str]]:
+    """Component columns logged per entity (archetype and field)."""
+    found: dict[str, set[str]] = {}
+    for chunk in rr.chunk.RrdReader(path).stream():
+        names = {n for n in chunk.to_record_batch().schema.names if ':' in n}
+        found.setdefault(chunk.entity_path, set()).update(names)
+    return found
 
 
 def run_replay(*argv: str) -> int:
@@ -66,6 +75,7 @@ def test_replay_equals_the_live_run(tmp_path, capsys):
     replay_rows, replay_static = entity_rows(out)
     assert replay_rows == live_rows == expected_rows(events)
     assert replay_static == live_static
+    assert components(out) == components(live)
     for entity in ['/bit/speed', '/bit/tob', '/top_drive/setpoint', '/lateral/max_radial']:
         t_live, v_live = column(live, entity, 'Scalars:scalars')
         t_replay, v_replay = column(out, entity, 'Scalars:scalars')

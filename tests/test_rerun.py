@@ -79,7 +79,8 @@ def expected_rows(events) -> Counter:
     rows['/events/contact'] = changes
     rows['/events/commands'] = 2
     rows['/top_drive/command'] = 1
-    for key in ['real_time_factor', 'iterations', 'rejected_commands', 'logging']:
+    keys = ['real_time_factor', 'iterations', 'rejected_commands', 'logging', 'paused']
+    for key in keys + ['control_periods']:
         rows[f'/diagnostics/{key}'] = int(DURATION)
     return rows
 

@@ -57,9 +57,12 @@ class Sink(Protocol):
 
 
 def diagnostic_number(value: float | str) -> float | None:
-    """The value as a float when it is a number or a string holding one, else None."""
+    """The value as a float when it is a number or a string holding one, else None.
+
+    Booleans count as text ('True'/'False', as they read back from a recording).
+    """
     if isinstance(value, bool):
-        return float(value)
+        return None
     if isinstance(value, int | float):
         return float(value)
     try:

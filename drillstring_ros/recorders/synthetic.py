@@ -95,5 +95,7 @@ def stream(info: RunInfo, duration: float) -> Iterator[Event]:
                     'iterations': 3.0,
                     'rejected_commands': float(k > half),
                     'logging': 'ok',
+                    'paused': False,
+                    'control_periods': k,
                 },
             )

@@ -211,3 +211,34 @@ def test_shipped_sample_replays_as_its_rrd(tmp_path):
     t_replay, v_replay = column(out, '/bit/wob', 'Scalars:scalars')
     np.testing.assert_array_equal(t_live, t_replay)
     np.testing.assert_array_equal(np.concatenate(v_live), np.concatenate(v_replay))
+
+
+def test_drillstring_replay_command_line(tmp_path):
+    """`drillstring replay` end to end: output file, exit codes, one-line errors."""
+    import os
+    import sys
+
+    mcap, _, _, _ = live_run(tmp_path)
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    cmd = [sys.executable, '-m', 'drillstring_ros.cli', 'replay']
+    out = tmp_path / 'cli.rrd'
+    ok = subprocess.run(
+        cmd + [str(mcap), '--rrd', str(out)], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert ok.returncode == 0, ok.stderr
+    assert entity_rows(out)[0]['/bit/speed'] == round(DURATION * 100)
+    bad = tmp_path / 'bad.mcap'
+    bad.write_text('nope')
+    failed = subprocess.run(cmd + [str(bad)], capture_output=True, text=True, env=env, timeout=300)
+    assert failed.returncode == 2
+    assert failed.stderr.strip().count('\n') == 0
+    assert 'not an MCAP file' in failed.stderr
+    both = subprocess.run(
+        cmd + [str(mcap), '--rrd', str(out), '--spawn'],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert both.returncode == 2 and 'not allowed with' in both.stderr

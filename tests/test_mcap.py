@@ -327,6 +327,10 @@ def test_sigkill_loses_at_most_about_a_second(tmp_path):
     assert stamps[0] == pytest.approx(0.01)
     assert len(stamps) == round(stamps[-1] * 100)
     assert stamps[-1] >= written - 1.0, (stamps[-1], written)
+    with path.open('rb') as f:
+        records = NonSeekingReader(f).iter_metadata()
+        names = [next(records).name, next(records).name]
+    assert names == ['drillstring', 'rosbag2']
     cli = rerun_cli()
     if cli is not None:  # rerun's own MCAP reader recovers the same messages
         env = rerun_env(tmp_path)

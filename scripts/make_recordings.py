@@ -87,7 +87,10 @@ def main(argv: list[str] | None = None) -> int:
     command = 'python scripts/make_recordings.py'
     if args.duration != 5.0:
         command += f' --duration {args.duration:g}'
-    text = format_summary(summary)
+    # The README keeps what the recording holds; the real-time factor (which includes the
+    # first run's kernel compilation) is only printed.
+    recorded = {k: v for k, v in summary.items() if k not in ('real_time_factor', 'wall_time')}
+    text = format_summary(recorded)
     (args.out / 'README.md').write_text(
         README.format(
             duration=args.duration,
@@ -101,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     for path in (mcap_path, rrd_path):
         print(f'{path}: {path.stat().st_size / 1e6:.2f} MB')
-    print(text)
+    print(format_summary(summary))
     return 0
 
 

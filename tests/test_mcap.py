@@ -236,25 +236,44 @@ def rerun_env(tmp_path: Path) -> dict[str, str]:
     return env
 
 
-def test_rerun_mcap_check_and_info(tmp_path):
+def rerun_mcap(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
+    """``rerun mcap ARGS`` with a private home; skips when the CLI is missing."""
     cli = rerun_cli()
     if cli is None:
         pytest.skip('rerun CLI not installed')
-    path = tmp_path / 'run.mcap'
-    sink, _, _ = record(path, duration=2.0)
-    env = rerun_env(tmp_path)
-    check = subprocess.run(
-        cli + ['mcap', 'check', '--full', str(path)],
-        env=env,
+    return subprocess.run(
+        cli + ['mcap', *args],
+        env=rerun_env(tmp_path),
         capture_output=True,
         text=True,
         timeout=120,
     )
+
+
+def checked_topics(stdout: str) -> int:
+    """Channels `rerun mcap check` reports ok."""
+    return len(re.findall(r'^ok\s', stdout, re.MULTILINE))
+
+
+def readable(path: Path) -> list:
+    """(topic, log time ns) of every message read sequentially up to a cut-off tail."""
+    found = []
+    with path.open('rb') as f:
+        try:
+            for _, channel, message in NonSeekingReader(f).iter_messages(log_time_order=False):
+                found.append((channel.topic, message.log_time))
+        except Exception:  # noqa: BLE001 (the truncated tail)
+            pass
+    return found
+
+
+def test_rerun_mcap_check_and_info(tmp_path):
+    path = tmp_path / 'run.mcap'
+    sink, _, _ = record(path, duration=2.0)
+    check = rerun_mcap(tmp_path, 'check', '--full', str(path))
     assert check.returncode == 0, check.stdout + check.stderr
-    assert check.stdout.count(' ok ') + check.stdout.count('\nok ') >= len(sc.TOPICS)
-    info = subprocess.run(
-        cli + ['mcap', 'info', str(path)], env=env, capture_output=True, text=True, timeout=120
-    )
+    assert checked_topics(check.stdout) == len(sc.TOPICS)
+    info = rerun_mcap(tmp_path, 'info', str(path))
     assert info.returncode == 0, info.stderr
     assert 'ros2' in info.stdout
     total = sum(sink.counts.values())
@@ -313,15 +332,8 @@ def test_sigkill_loses_at_most_about_a_second(tmp_path):
     with path.open('rb') as f:
         with pytest.raises(Exception):  # noqa: B017 (no footer: the seeking reader refuses it)
             make_reader(f).get_summary()
-    stamps, total = [], 0
-    with path.open('rb') as f:
-        try:
-            for _, channel, message in NonSeekingReader(f).iter_messages(log_time_order=False):
-                total += 1
-                if channel.topic == '/bit/state':
-                    stamps.append(message.log_time * 1e-9)
-        except Exception:  # noqa: BLE001 (the truncated tail)
-            pass
+    messages = readable(path)
+    stamps = [t * 1e-9 for topic, t in messages if topic == '/bit/state']
     assert stamps, 'nothing readable'
     assert np.all(np.diff(stamps) > 0)
     assert stamps[0] == pytest.approx(0.01)
@@ -331,27 +343,14 @@ def test_sigkill_loses_at_most_about_a_second(tmp_path):
         records = NonSeekingReader(f).iter_metadata()
         names = [next(records).name, next(records).name]
     assert names == ['drillstring', 'rosbag2']
-    cli = rerun_cli()
-    if cli is not None:  # rerun's own MCAP reader recovers the same messages
-        env = rerun_env(tmp_path)
-        check = subprocess.run(
-            cli + ['mcap', 'check', '--recover', str(path)],
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-        assert check.returncode == 0, check.stdout + check.stderr
-        info = subprocess.run(
-            cli + ['mcap', 'info', '--recover', str(path)],
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-        assert info.returncode == 0, info.stderr
-        recovered = re.search(r'^\s*Messages\s+(\d+)\s*$', info.stdout, re.MULTILINE)
-        assert recovered and int(recovered.group(1)) == total
+    # rerun's own MCAP reader recovers the same messages.
+    check = rerun_mcap(tmp_path, 'check', '--recover', str(path))
+    assert check.returncode == 0, check.stdout + check.stderr
+    assert checked_topics(check.stdout) >= 3
+    info = rerun_mcap(tmp_path, 'info', '--recover', str(path))
+    assert info.returncode == 0, info.stderr
+    recovered = re.search(r'^\s*Messages\s+(\d+)\s*$', info.stdout, re.MULTILINE)
+    assert recovered and int(recovered.group(1)) == len(messages)
 
 
 def test_sigterm_close_gives_a_complete_file(tmp_path):
@@ -426,14 +425,7 @@ def test_disk_full_mid_run_keeps_what_was_written(tmp_path):
     written, error = out.stdout.split(' ', 1)
     assert 'File too large' in error
     assert path.stat().st_size <= 150_000
-    stamps = []
-    with path.open('rb') as f:
-        try:
-            for _, channel, message in NonSeekingReader(f).iter_messages(log_time_order=False):
-                if channel.topic == '/bit/state':
-                    stamps.append(message.log_time)
-        except Exception:  # noqa: BLE001 (the truncated tail)
-            pass
+    stamps = [t for topic, t in readable(path) if topic == '/bit/state']
     # Every complete chunk before the failure is readable: at most one chunk is lost.
     assert len(stamps) == round(stamps[-1] * 1e-7)
     per_chunk = 16_000 / 250  # samples per chunk (>= 250 bytes of records per sample)

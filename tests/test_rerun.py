@@ -196,3 +196,31 @@ def test_connect_mode_streams_to_a_running_server(tmp_path):
     temporal, _ = entity_rows(out)
     assert temporal['/bit/speed'] == sum(isinstance(e, Published) for e in events)
     assert temporal == Counter({f'/{k}': v for k, v in sink.rows.items()})
+
+
+def test_spawn_without_a_display_sets_error(tmp_path, monkeypatch):
+    """The spawned viewer cannot open a window: the sink reports it and does not raise."""
+    for name in ('DISPLAY', 'WAYLAND_DISPLAY', 'WAYLAND_SOCKET'):
+        monkeypatch.delenv(name, raising=False)
+    info = syn.run_info()
+    sink = RerunSink('spawn', port=free_port())
+    sink.start(info)
+    play([sink], syn.stream(info, 0.5))
+    sink.close()
+    assert sink.error is not None and 'viewer' in sink.error
+
+
+def test_rerun_is_imported_only_when_used(tmp_path, monkeypatch):
+    root = Path(__file__).resolve().parents[1]
+    code = (
+        'import sys\n'
+        'import drillstring_ros.recorders.rerun_sink as m\n'
+        'sink = m.RerunSink("save", "x.rrd")\n'
+        'assert "rerun" not in sys.modules, "imported at module load"\n'
+    )
+    env = dict(os.environ, PYTHONPATH=str(root))
+    out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    monkeypatch.setitem(sys.modules, 'rerun', None)  # as if rerun-sdk were not installed
+    with pytest.raises(ImportError):
+        RerunSink('save', tmp_path / 'x.rrd').start(syn.run_info())

@@ -68,10 +68,17 @@ class GuardedSink:
 def guarded(method: Callable) -> Callable:
     """Run a sink operation under the guard (see the module docstring).
 
-    Skipped when the sink failed or is closed, and (except ``start``) before ``start``.
+    Skipped when the sink failed, is closed or was not started.
     """
-    is_start = method.__name__ == 'start'
+    return _wrap(method, is_start=False)
 
+
+def opening(method: Callable) -> Callable:
+    """Like :func:`guarded`, for the operation that starts the sink (skipped once started)."""
+    return _wrap(method, is_start=True)
+
+
+def _wrap(method: Callable, is_start: bool) -> Callable:
     @functools.wraps(method)
     def run(self: GuardedSink, *args, **kwargs) -> None:
         with self._lock:

@@ -20,7 +20,7 @@ from mcap_ros2._dynamic import serialize_dynamic
 
 from drillstring_ros.recorders import DiagnosticValues, RunInfo
 from drillstring_ros.recorders import schemas as sc
-from drillstring_ros.recorders.guard import GuardedSink, guarded
+from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.sample import Sample
 
 # RMW_DURATION_INFINITE as rosbag2 Jazzy writes it.
@@ -100,7 +100,7 @@ class McapSink(GuardedSink):
         self._info: RunInfo | None = None
 
     # --- sink protocol ---------------------------------------------------------------------
-    @guarded
+    @opening
     def start(self, info: RunInfo) -> None:
         """Open the file, write schemas, channels and the run metadata."""
         self._info = info

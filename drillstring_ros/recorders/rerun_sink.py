@@ -14,6 +14,7 @@ contacts}``, ``scene/{string,contacts,borehole}`` (3D, lateral scale exaggerated
 from __future__ import annotations
 
 import math
+import socket
 import subprocess
 import sys
 import time
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from drillstring_ros.recorders import DiagnosticValues, RunInfo, diagnostic_number
-from drillstring_ros.recorders.guard import GuardedSink, guarded
+from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.sample import Sample
 
 TIMELINE = 'sim_time'
@@ -108,9 +109,17 @@ class RerunSink(GuardedSink):
         self._x = np.zeros(0)
 
     # --- sink protocol ---------------------------------------------------------------------
-    @guarded
     def start(self, info: RunInfo) -> None:
-        """Open the recording, send the blueprint and the static scene (borehole, gap)."""
+        """Open the recording, send the blueprint and the static scene (borehole, gap).
+
+        Raises ImportError when rerun-sdk is not installed (a setup error, not an I/O one).
+        """
+        import rerun  # noqa: F401
+
+        self._open(info)
+
+    @opening
+    def _open(self, info: RunInfo) -> None:
         import rerun as rr
         import rerun.blueprint as rrb
 
@@ -249,10 +258,28 @@ def sim_duration(t: float) -> np.timedelta64:
     return np.timedelta64(round(float(t) * 1e9), 'ns')
 
 
-def spawn_viewer(port: int) -> subprocess.Popen:
-    """Start a rerun viewer listening on 127.0.0.1:port (detached from our stdin)."""
+def spawn_viewer(port: int, timeout: float = 15.0, grace: float = 1.0) -> subprocess.Popen:
+    """Start a rerun viewer listening on 127.0.0.1:port (detached from our stdin).
+
+    Waits until it accepts connections and is still running ``grace`` s later; raises
+    RuntimeError when it exits first (no display, port taken) or does not come up in time.
+    """
     cmd = [sys.executable, '-m', 'rerun', '--bind', '127.0.0.1', '--port', str(port)]
-    return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, start_new_session=True)
+    viewer = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + timeout
+    while viewer.poll() is None and time.monotonic() < deadline:
+        with socket.socket() as probe:
+            if probe.connect_ex(('127.0.0.1', port)) == 0:
+                break
+        time.sleep(0.1)
+    else:
+        if viewer.poll() is None:
+            raise RuntimeError(f'rerun viewer not listening on 127.0.0.1:{port} after {timeout} s')
+    try:
+        code = viewer.wait(grace)
+    except subprocess.TimeoutExpired:
+        return viewer
+    raise RuntimeError(f'rerun viewer exited with code {code} (no display?)')
 
 
 def contact_text(x: np.ndarray, contact: np.ndarray) -> str:

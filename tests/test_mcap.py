@@ -340,9 +340,7 @@ def test_sigkill_loses_at_most_about_a_second(tmp_path):
     assert len(stamps) == round(stamps[-1] * 100)
     assert stamps[-1] >= written - 1.0, (stamps[-1], written)
     with path.open('rb') as f:
-        records = NonSeekingReader(f).iter_metadata()
-        names = [next(records).name, next(records).name]
-    assert names == ['drillstring', 'rosbag2']
+        assert next(NonSeekingReader(f).iter_metadata()).name == 'drillstring'
     # rerun's own MCAP reader recovers the same messages.
     check = rerun_mcap(tmp_path, 'check', '--recover', str(path))
     assert check.returncode == 0, check.stdout + check.stderr

@@ -117,9 +117,6 @@ class McapSink(GuardedSink):
                 topic.name, 'cdr', schema_id, {'offered_qos_profiles': qos_yaml(topic)}
             )
         self._writer.add_metadata(METADATA_NAME, run_metadata(info))
-        # Also at the start (rewritten with the counts at close), so that a killed recording
-        # still tells rosbag2 its metadata version (9: QoS policies as names).
-        self._writer.add_metadata('rosbag2', self._rosbag2_metadata())
         self._flush()
 
     @guarded

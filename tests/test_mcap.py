@@ -273,6 +273,7 @@ def test_rerun_mcap_check_and_info(tmp_path):
     check = rerun_mcap(tmp_path, 'check', '--full', str(path))
     assert check.returncode == 0, check.stdout + check.stderr
     assert checked_topics(check.stdout) == len(sc.TOPICS)
+    assert 'WARN' not in check.stderr and 'ERROR' not in check.stderr, check.stderr
     info = rerun_mcap(tmp_path, 'info', str(path))
     assert info.returncode == 0, info.stderr
     assert 'ros2' in info.stdout

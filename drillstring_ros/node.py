@@ -13,12 +13,12 @@ from __future__ import annotations
 import collections
 import dataclasses
 import math
+import os
 import signal
 import sys
 import threading
 import time
-from collections.abc import Mapping
-from typing import Any
+from typing import Any, NoReturn
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -46,7 +46,6 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import SetBool, Trigger
 
-from drillstring_ros import __version__
 from drillstring_ros.config import Config, ConfigError, config_to_dict
 from drillstring_ros.node_params import (
     BY_NAME,
@@ -60,11 +59,12 @@ from drillstring_ros.node_params import (
     config_defaults,
 )
 from drillstring_ros.pacing import Pacer
+from drillstring_ros.recorders import schemas
+from drillstring_ros.runs import RunSummary, format_summary, run_info
 from drillstring_ros.sample import Sample
 from drillstring_ros.simulator import Simulator, SolverError
 
 NODE_NAME = 'drillstring_sim'
-FRAME_ID = 'drillstring'
 WARN_PERIOD = 5.0  # s of wall time between repeated warnings of one kind
 RESET_TIMEOUT = 120.0  # s a ~/reset call waits for the stepping thread
 EXIT_OK, EXIT_SOLVER, EXIT_STARTUP = 0, 1, 2
@@ -134,11 +134,6 @@ class RunStats:
     accepted: int = 0
     rejected: int = 0
     resets: int = 0
-    samples: int = 0
-    rop_sum: float = 0.0
-    wob_sum: float = 0.0
-    speed_min: float = math.inf
-    speed_max: float = -math.inf
 
 
 class SimNode(Node):
@@ -156,8 +151,7 @@ class SimNode(Node):
             raise StartupError(f'parameter {exc}') from None
         self._config: Config = build_config(self._values)
         self._sim = Simulator(self._config, seed=self._values['seed'])
-        self._seed = self._values['seed']
-        self._realization = 0
+        self._summary = RunSummary()
         self._sinks = self._open_sinks()
         self._records: collections.deque = collections.deque()
         self._stats = RunStats()
@@ -180,6 +174,11 @@ class SimNode(Node):
         )
         self._pub_clock = self.create_publisher(Clock, '/clock', reliable(10))
         self._pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', reliable(10))
+        self._bit_msg = BitState()
+        self._bit_msg.header.frame_id = schemas.FRAME_BIT
+        self._top_msg = TopDriveState()
+        self._top_msg.header.frame_id = schemas.FRAME_TOP_DRIVE
+        self._clock_msg = Clock()
         self.create_subscription(TopDriveCommand, 'top_drive/speed_cmd', self._on_command, 10)
         self.create_service(
             Trigger,
@@ -270,27 +269,14 @@ class SimNode(Node):
             wanted.append(('rerun', where[v['rerun']] or 'local viewer'))
         if not wanted:
             return []
-        from drillstring_ros.recorders import RunInfo
-
-        info = RunInfo(
-            config=config_to_dict(self._config),
-            seed=self._seed,
-            delta=self._config.uncertainty.delta,
-            realization=self._realization,
-            version=__version__,
-            node_x=self._sim.node_positions,
-            gap=self._sim.gap,
-            borehole_radius=self._config.geometry.borehole_diameter / 2.0,
-            publish_rate=v['publish_rate'],
-            lateral_rate=v['lateral_rate'],
-        )
+        info = run_info(self._sim, v['publish_rate'], v['lateral_rate'])
         sinks = []
         for kind, where in wanted:
             try:
                 if kind == 'mcap':
                     from drillstring_ros.recorders.mcap_sink import McapSink
 
-                    sink = McapSink(v['mcap_path'])
+                    sink = McapSink(v['mcap_path'], clock=v['publish_clock'])
                 else:
                     from drillstring_ros.recorders.rerun_sink import RerunSink
 
@@ -398,13 +384,13 @@ class SimNode(Node):
             'commands_accepted': s.accepted,
             'commands_rejected': s.rejected,
             'resets': s.resets,
-            'realization': self._realization,
-            'seed': self._seed,
+            'realization': self._sim.realization,
+            'seed': self._sim.seed,
             'delta': self._config.uncertainty.delta,
         }
         stats = self._sim.stats
-        if isinstance(stats, Mapping):
-            sim_values.update({f'solver_{k}': v for k, v in stats.items()})
+        sim_values.update({f'solver_{k}': v for k, v in dataclasses.asdict(stats).items()})
+        sim_values['solver_mean_iterations'] = f'{stats.mean_iterations:.3f}'
         if failure:
             level, message = DiagnosticStatus.ERROR, f'stopped: {failure}'
         elif paused:
@@ -431,7 +417,10 @@ class SimNode(Node):
             self._status('recording', rec_level, rec_message, rec_values),
         ]
         self._pub_diag.publish(msg)
-        flat = {f'{st.name}/{kv.key}': kv.value for st in msg.status for kv in st.values}
+        flat = {kv.key: kv.value for kv in msg.status[0].values}
+        flat.update({f'recording_{kv.key}': kv.value for kv in msg.status[1].values})
+        flat['level'] = max(ord(level), ord(rec_level))
+        flat['message'] = message
         self._records.append(('diagnostics', (s.node_time, flat)))
         with self._lock:
             self._stats.cost_max = 0.0
@@ -487,7 +476,9 @@ class SimNode(Node):
         offset = 0.0  # node time = offset + simulator time: monotonic across resets
         base, k = self._sim.time, 0
         settings = None
-        next_lateral = 0.0
+        with self._lock:
+            values = dict(self._values)
+        next_lateral = self._emit(self._sim.sample(), offset, values, 0.0)
         warm = False  # the first period (JIT compilation, caches) is not paced
         while not self._stop.is_set():
             self._wake.clear()
@@ -556,20 +547,18 @@ class SimNode(Node):
         seed = values['seed']
         if old != new:
             self._sim = Simulator(config, seed=seed)
-            sample = self._sim.reset(seed=seed)
-            self._realization = 0
             what = 'new configuration'
-        elif seed != self._seed:
-            sample = self._sim.reset(seed=seed)
-            self._realization = 0
+        elif seed != self._sim.seed:
+            self._sim.realization = 0
             what = f'seed {seed}'
         else:
-            sample = self._sim.reset()
-            self._realization += 1
+            self._sim.realization += 1
             what = 'same configuration'
-        self._config, self._seed = config, seed
+        # the germ of (seed, realization) is drawn again when delta > 0
+        sample = self._sim.reset(seed=seed)
+        self._config = config
         realization = (
-            f', realization {self._realization} (delta {config.uncertainty.delta:g})'
+            f', realization {self._sim.realization} (delta {config.uncertainty.delta:g})'
             if config.uncertainty.delta > 0
             else ''
         )
@@ -585,21 +574,17 @@ class SimNode(Node):
         """Publish and record one sample; returns the next due time of drillstring/lateral."""
         t = offset + sample.time
         header_stamp = stamp(t)
-        bit = BitState(
-            speed=sample.bit_speed,
-            rop=sample.rop,
-            wob=sample.wob,
-            torque=sample.torque,
-            depth=sample.depth,
-            on_bottom=bool(sample.on_bottom),
+        bit, top, clock = self._bit_msg, self._top_msg, self._clock_msg  # reused: less garbage
+        bit.header.stamp = top.header.stamp = clock.clock = header_stamp
+        bit.speed, bit.rop, bit.wob = sample.bit_speed, sample.rop, sample.wob
+        bit.torque, bit.depth, bit.on_bottom = sample.torque, sample.depth, sample.on_bottom
+        top.speed, top.torque, top.hook_load = (
+            sample.top_speed,
+            sample.top_torque,
+            sample.hook_load,
         )
-        bit.header.stamp, bit.header.frame_id = header_stamp, FRAME_ID
-        top = TopDriveState(
-            speed=sample.top_speed, torque=sample.top_torque, hook_load=sample.hook_load
-        )
-        top.header.stamp, top.header.frame_id = header_stamp, FRAME_ID
         if values['publish_clock']:
-            self._pub_clock.publish(Clock(clock=header_stamp))
+            self._pub_clock.publish(clock)
         self._pub_bit.publish(bit)
         self._pub_top.publish(top)
         rate = values['lateral_rate']
@@ -612,13 +597,13 @@ class SimNode(Node):
                 radial=sample.radial.tolist(),
                 contact=[bool(c) for c in sample.contact],
             )
-            lat.header.stamp, lat.header.frame_id = header_stamp, FRAME_ID
+            lat.header.stamp, lat.header.frame_id = header_stamp, schemas.FRAME_STRING
             self._pub_lat.publish(lat)
             next_lateral = max(next_lateral + 1.0 / rate, t)
-        if self._sinks:
-            shifted = dataclasses.replace(sample, time=t) if offset else sample
-            for _, _, sink in self._sinks:
-                sink.write(shifted, lateral)
+        shifted = dataclasses.replace(sample, time=t)
+        for _, _, sink in self._sinks:
+            sink.write(shifted, lateral)
+        self._summary.add(shifted)
         with self._lock:
             self._stats.node_time = t
         return next_lateral
@@ -631,11 +616,6 @@ class SimNode(Node):
             s.cost_max = max(s.cost_max, cost)
             s.iterations_sum += sample.iterations
             s.iterations_max = max(s.iterations_max, sample.iterations)
-            s.samples += 1
-            s.rop_sum += sample.rop
-            s.wob_sum += sample.wob
-            s.speed_min = min(s.speed_min, sample.bit_speed)
-            s.speed_max = max(s.speed_max, sample.bit_speed)
 
     # -- shutdown ---------------------------------------------------------------------------
 
@@ -659,31 +639,23 @@ class SimNode(Node):
     def summary(self) -> str:
         """The end-of-run summary: mean ROP and WOB, bit speed range, real-time factor, files."""
         s = self._stats
+        result = self._summary.result(s.run_wall, s.run_sim)
         lines = [f'{NODE_NAME} summary: {s.node_time:.3f} s simulated']
-        if s.samples:
-            rop, wob = s.rop_sum / s.samples, s.wob_sum / s.samples
-            lines += [
-                f'  mean ROP {rop:.6g} m/s ({rop * 3600.0:.4g} m/h)',
-                f'  mean WOB {wob:.6g} N ({wob / 1e3:.4g} kN)',
-                f'  bit speed {s.speed_min:.4g} to {s.speed_max:.4g} rad/s',
-            ]
-        rtf = s.run_sim / s.run_wall if s.run_wall else 0.0
-        lines.append(
-            f'  real-time factor {rtf:.4g} achieved (asked {self._values["real_time_factor"]:g})'
-        )
-        lines.append(f'  commands: {s.accepted} accepted, {s.rejected} rejected')
+        lines.append(format_summary(result))
+        lines.append(f'real_time_factor asked: {self._values["real_time_factor"]:g}')
+        lines.append(f'commands: {s.accepted} accepted, {s.rejected} rejected')
         for kind, where, sink in self._sinks:
             state = f' (error: {sink.error})' if sink.error else ''
-            lines.append(f'  {kind} recording: {where}{state}')
+            lines.append(f'{kind} recording: {where}{state}')
         if not self._sinks:
-            lines.append('  no recordings (mcap_path and rerun not set)')
+            lines.append('no recordings (mcap_path and rerun not set)')
         if self._failure:
-            lines.append(f'  stopped by: {self._failure}')
+            lines.append(f'stopped by: {self._failure}')
         return '\n'.join(lines)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``sim`` / ``drillstring-sim``; returns the process exit code."""
+def run(argv: list[str] | None = None) -> int:
+    """Run the node until shut down or ``duration``; returns the process exit code."""
     stop = threading.Event()
 
     def on_signal(signum, frame):
@@ -714,5 +686,18 @@ def main(argv: list[str] | None = None) -> int:
         rclpy.try_shutdown()
 
 
+def main(argv: list[str] | None = None) -> NoReturn:
+    """Entry point of ``sim`` / ``drillstring-sim``: :func:`run`, then a prompt exit.
+
+    Everything is closed and flushed when :func:`run` returns; the interpreter's own teardown
+    (about a second with numba and llvmlite loaded) is skipped so that a SIGINT or SIGTERM
+    ends the process well within 2 s.
+    """
+    code = run(argv)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == '__main__':
-    sys.exit(main())
+    main()

@@ -28,7 +28,7 @@ class Pacer:
     re-anchor the schedule at the current instant and count as an overrun.
     """
 
-    def __init__(self, max_lag: float = 0.25, clock: Callable[[], float] = time.monotonic):
+    def __init__(self, max_lag: float = 1.0, clock: Callable[[], float] = time.monotonic):
         self.max_lag = max_lag
         self.clock = clock
         self.rtf = 1.0

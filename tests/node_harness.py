@@ -1,0 +1,210 @@
+"""Harness of the node tests: the node as a process, a peer rclpy node in the test process.
+
+Imported by tests/test_node.py and tests/test_node_lifecycle.py (which skip without rclpy).
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from drillstring_msgs.msg import BitState, TopDriveCommand, TopDriveState
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import qos_profile_sensor_data
+from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import SetBool, Trigger
+
+from drillstring_ros.config import load_config
+
+CFG = load_config()
+PARAMS_FILE = Path(__file__).parent.parent / 'drillstring_ros' / 'params' / 'sim.yaml'
+MAX_ACCEL = CFG.operation.max_top_accel
+TOP0 = CFG.operation.top_speed
+
+
+def node_command() -> list[str]:
+    """The installed ``drillstring-sim`` next to this interpreter, else the module."""
+    exe = Path(sys.executable).with_name('drillstring-sim')
+    return [str(exe)] if exe.exists() else [sys.executable, '-m', 'drillstring_ros.node']
+
+
+def ros_environment() -> dict[str, str]:
+    """A private, localhost-only ROS graph for one node process and its peers."""
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(random.Random(os.getpid() * 1000 + time.time_ns()).randint(1, 100))
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.setdefault('AMENT_PREFIX_PATH', sys.prefix)
+    return env
+
+
+class SimProcess:
+    """The node in its own process; stderr collected by a reader thread."""
+
+    def __init__(self, env: dict[str, str], *params: str, params_file: Path | None = None):
+        args = node_command() + ['--ros-args']
+        if params_file is not None:
+            args += ['--params-file', str(params_file)]
+        for p in params:
+            args += ['-p', p]
+        self.proc = subprocess.Popen(
+            args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        self.stdout: list[str] = []
+        self.stderr: list[str] = []
+        self._readers = [
+            threading.Thread(target=self._read, args=(f, into), daemon=True)
+            for f, into in ((self.proc.stdout, self.stdout), (self.proc.stderr, self.stderr))
+        ]
+        for r in self._readers:
+            r.start()
+
+    @staticmethod
+    def _read(stream, into: list[str]) -> None:
+        for line in stream:
+            into.append(line)
+
+    def wait_log(self, text: str, timeout: float) -> bool:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and self.proc.poll() is None:
+            if any(text in line for line in self.stderr):
+                return True
+            time.sleep(0.05)
+        return any(text in line for line in self.stderr)
+
+    def finish(self, timeout: float = 10.0) -> tuple[int, str, str]:
+        """Wait for the exit: (return code, stdout, stderr)."""
+        self.proc.wait(timeout=timeout)
+        for r in self._readers:
+            r.join(timeout=2.0)
+        return self.proc.returncode, ''.join(self.stdout), ''.join(self.stderr)
+
+    def kill(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+
+
+class Peer:
+    """An rclpy node in this test process: subscribes to everything, sends commands."""
+
+    def __init__(self, env: dict[str, str]):
+        self.context = Context()
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        rclpy.init(
+            context=self.context,
+            domain_id=int(env['ROS_DOMAIN_ID']),
+            signal_handler_options=SignalHandlerOptions.NO,
+        )
+        self.node = rclpy.create_node('test_peer', context=self.context)
+        self.lock = threading.Lock()
+        self.bit: list[tuple[float, BitState]] = []
+        self.top: list[tuple[float, TopDriveState]] = []
+        self.clock: list[tuple[float, float]] = []  # (wall receive time, clock)
+        self.diag: list[dict[str, str]] = []
+        n = self.node
+        n.create_subscription(BitState, 'bit/state', self._keep(self.bit), 100)
+        n.create_subscription(TopDriveState, 'top_drive/state', self._keep(self.top), 100)
+        n.create_subscription(Clock, '/clock', self._on_clock, qos_profile_sensor_data)
+        n.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 10)
+        self.cmd = n.create_publisher(TopDriveCommand, 'top_drive/speed_cmd', 10)
+        self.reset_client = n.create_client(Trigger, 'drillstring_sim/reset')
+        self.pause_client = n.create_client(SetBool, 'drillstring_sim/pause')
+        self.params = AsyncParameterClient(n, 'drillstring_sim')
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(n)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def _keep(self, into: list):
+        def callback(msg):
+            with self.lock:
+                into.append((seconds(msg.header.stamp), msg))
+
+        return callback
+
+    def _on_clock(self, msg: Clock) -> None:
+        with self.lock:
+            self.clock.append((time.monotonic(), seconds(msg.clock)))
+
+    def _on_diag(self, msg: DiagnosticArray) -> None:
+        values = {}
+        for st in msg.status:
+            values[f'{st.name}/message'] = st.message
+            values.update({f'{st.name}/{kv.key}': kv.value for kv in st.values})
+        with self.lock:
+            self.diag.append(values)
+
+    def latest(self, what: list):
+        with self.lock:
+            return what[-1] if what else None
+
+    def wait_until(self, predicate, timeout: float) -> bool:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            with self.lock:
+                if predicate():
+                    return True
+            time.sleep(0.02)
+        return False
+
+    def sim_time(self) -> float:
+        last = self.latest(self.bit)
+        return last[0] if last else -1.0
+
+    def wait_sim(self, t: float, timeout: float = 60.0) -> None:
+        assert self.wait_until(lambda: self.bit and self.bit[-1][0] >= t, timeout), (
+            f'sim time did not reach {t} s (at {self.sim_time()})'
+        )
+
+    def send(self, speed: float) -> None:
+        self.cmd.publish(TopDriveCommand(speed=speed))
+
+    def call(self, future, timeout: float = 30.0):
+        end = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < end:
+            time.sleep(0.01)
+        assert future.done(), 'no answer'
+        return future.result()
+
+    def reset(self) -> Trigger.Response:
+        assert self.reset_client.wait_for_service(timeout_sec=10.0)
+        return self.call(self.reset_client.call_async(Trigger.Request()), 120.0)
+
+    def pause(self, on: bool) -> SetBool.Response:
+        assert self.pause_client.wait_for_service(timeout_sec=10.0)
+        return self.call(self.pause_client.call_async(SetBool.Request(data=on)))
+
+    def set_param(self, name: str, value):
+        assert self.params.wait_for_services(timeout_sec=10.0)
+        response = self.call(self.params.set_parameters([Parameter(name, value=value)]))
+        return response.results[0]
+
+    def get_param(self, name: str):
+        response = self.call(self.params.get_parameters([name]))
+        return response.values[0]
+
+    def diagnostic(self, key: str, timeout: float = 5.0, after: int = 0) -> str:
+        """The value of a diagnostics key in a message received after ``after`` messages."""
+        full = f'drillstring_sim: simulation/{key}'
+        assert self.wait_until(lambda: len(self.diag) > after and full in self.diag[-1], timeout)
+        return self.latest(self.diag)[full]
+
+    def close(self) -> None:
+        self.executor.shutdown(timeout_sec=2.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+def seconds(t) -> float:
+    return t.sec + 1e-9 * t.nanosec

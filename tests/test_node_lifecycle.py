@@ -1,0 +1,113 @@
+"""The node's life as a process: signals, duration, startup errors, pace and speed."""
+
+from __future__ import annotations
+
+import signal
+import time
+
+import pytest
+
+pytest.importorskip('rclpy')
+pytest.importorskip('drillstring_msgs')
+
+from mcap.reader import make_reader  # noqa: E402
+from node_harness import CFG, PARAMS_FILE, Peer, SimProcess, ros_environment  # noqa: E402
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_signal_shuts_down_cleanly_within_two_seconds(signum, tmp_path):
+    env = ros_environment()
+    path = tmp_path / 'run.mcap'
+    sim = SimProcess(env, 'real_time_factor:=1.0', f'mcap_path:={path}')
+    try:
+        assert sim.wait_log('stepping', 120.0), ''.join(sim.stderr)
+        time.sleep(1.5)
+        t0 = time.monotonic()
+        sim.proc.send_signal(signum)
+        code, out, err = sim.finish(timeout=10.0)
+        elapsed = time.monotonic() - t0
+    finally:
+        sim.kill()
+    print(f'{signal.Signals(signum).name}: exit {code} after {elapsed:.3f} s')
+    assert code == 0, err
+    assert elapsed < 2.0
+    assert 'Traceback' not in err and 'Traceback' not in out
+    assert 'summary' in out and str(path) in out
+    # the recording is finalized: the summary section of the MCAP reader we did not write
+    with path.open('rb') as f:
+        summary = make_reader(f).get_summary()
+    counts = {
+        summary.channels[c].topic: n for c, n in summary.statistics.channel_message_counts.items()
+    }
+    simulated = float(out.split(' s simulated')[0].split()[-1])
+    assert counts['/bit/state'] >= 100 * simulated
+    assert summary.statistics.message_end_time == pytest.approx(simulated * 1e9, abs=2e7)
+
+
+def offline_rtf(duration: float) -> float:
+    """Real-time factor of the simulator alone, as ``drillstring simulate`` runs it."""
+    from drillstring_ros.runs import run_offline
+    from drillstring_ros.simulator import Simulator
+
+    sim = Simulator(CFG)
+    sim.step(0.01)  # JIT compilation and caches, also left out by the node
+    return run_offline(sim, duration)['real_time_factor']
+
+
+def test_free_running_speed_close_to_the_offline_simulator():
+    """Best of three runs each, interleaved: the machine is shared, the best is the least
+    disturbed measure of either."""
+    duration = 5.0
+    offline, node = [], []
+    for _ in range(3):
+        offline.append(offline_rtf(duration))
+        sim = SimProcess(ros_environment(), f'duration:={duration}', 'real_time_factor:=0')
+        code, out, err = sim.finish(timeout=300.0)
+        assert code == 0, err
+        node.append(float(out.split('real-time factor')[1].split()[0]))
+    ratio = max(node) / max(offline)
+    print(f'real-time factor: node {node}, offline {offline}: best/best {ratio:.3f}')
+    assert ratio >= 0.8
+
+
+def test_real_time_factor_one_held_over_thirty_seconds():
+    env = ros_environment()
+    sim = SimProcess(env, 'real_time_factor:=1.0', 'lateral_rate:=10.0')
+    peer = Peer(env)
+    try:
+        assert peer.wait_until(lambda: len(peer.clock) > 200, 120.0), ''.join(sim.stderr)
+        with peer.lock:
+            wall0, clock0 = peer.clock[-1]
+        time.sleep(30.0)
+        with peer.lock:
+            wall1, clock1 = peer.clock[-1]
+        achieved = (clock1 - clock0) / (wall1 - wall0)
+        reported = float(peer.diagnostic('real_time_factor_achieved'))
+        overruns = peer.diagnostic('pace_overruns')
+    finally:
+        peer.close()
+        sim.proc.send_signal(signal.SIGINT)
+        sim.finish()
+        sim.kill()
+    print(
+        f'real-time factor over {wall1 - wall0:.1f} s: {achieved:.4f} '
+        f'(node: {reported:.4f}, {overruns} pace overruns)'
+    )
+    assert abs(achieved - 1.0) < 0.03
+    assert abs(reported - 1.0) < 0.05
+
+
+def test_duration_stops_with_a_summary_and_startup_errors_are_one_line():
+    env = ros_environment()
+    sim = SimProcess(env, 'duration:=1.5', 'real_time_factor:=0', params_file=PARAMS_FILE)
+    code, out, err = sim.finish(timeout=120.0)
+    assert code == 0, err
+    for text in ('1.500 s simulated', 'mean ROP', 'mean WOB', 'bit speed', 'real-time factor'):
+        assert text in out
+    bad = SimProcess(env, 'delta:=0.9')
+    code, out, err = bad.finish(timeout=60.0)
+    assert code == 2
+    assert 'delta' in err and 'Traceback' not in err
+    bad = SimProcess(env, 'rerun:=sideways')
+    code, out, err = bad.finish(timeout=60.0)
+    assert code == 2 and 'rerun' in err and 'Traceback' not in err

@@ -641,7 +641,8 @@ class SimNode(Node):
         s = self._stats
         result = self._summary.result(s.run_wall, s.run_sim)
         lines = [f'{NODE_NAME} summary: {s.node_time:.3f} s simulated']
-        lines.append(format_summary(result))
+        if self._summary.n:
+            lines.append(format_summary(result))
         lines.append(f'real_time_factor asked: {self._values["real_time_factor"]:g}')
         lines.append(f'commands: {s.accepted} accepted, {s.rejected} rejected')
         for kind, where, sink in self._sinks:

@@ -5,8 +5,10 @@ Imported by tests/test_node.py and tests/test_node_lifecycle.py (which skip with
 
 from __future__ import annotations
 
+import contextlib
 import os
 import random
+import signal
 import subprocess
 import sys
 import threading
@@ -208,3 +210,21 @@ class Peer:
 
 def seconds(t) -> float:
     return t.sec + 1e-9 * t.nanosec
+
+
+@contextlib.contextmanager
+def node_with_peer(*params: str):
+    """A node process with ``params`` and a peer that has received its first states."""
+    env = ros_environment()
+    sim = SimProcess(env, *params)
+    peer = Peer(env)
+    try:
+        assert peer.wait_until(lambda: len(peer.bit) > 5, 120.0), ''.join(sim.stderr)
+        yield sim, peer, env
+    finally:
+        peer.close()
+        sim.proc.send_signal(signal.SIGINT)
+        try:
+            sim.finish()
+        finally:
+            sim.kill()

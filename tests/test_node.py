@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import math
-import signal
 import subprocess
 import sys
 import time
@@ -20,25 +19,14 @@ pytest.importorskip('rclpy')
 pytest.importorskip('drillstring_msgs')
 
 from drillstring_msgs.msg import BitState  # noqa: E402
-from node_harness import CFG, MAX_ACCEL, TOP0, Peer, SimProcess, ros_environment  # noqa: E402
+from node_harness import CFG, MAX_ACCEL, TOP0, node_with_peer  # noqa: E402
 
 
 @pytest.fixture(scope='module')
 def rig():
     """One node (real time factor 3, default scenario) and a peer in this process."""
-    env = ros_environment()
-    sim = SimProcess(env, 'real_time_factor:=3.0', 'lateral_rate:=5.0')
-    peer = Peer(env)
-    try:
-        assert peer.wait_until(lambda: len(peer.bit) > 5, 120.0), ''.join(sim.stderr)
-        yield sim, peer, env
-    finally:
-        peer.close()
-        sim.proc.send_signal(signal.SIGINT)
-        try:
-            sim.finish()
-        finally:
-            sim.kill()
+    with node_with_peer('real_time_factor:=3.0', 'lateral_rate:=5.0') as running:
+        yield running
 
 
 def physical(bits: list[BitState]) -> None:

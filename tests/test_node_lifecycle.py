@@ -11,7 +11,7 @@ pytest.importorskip('rclpy')
 pytest.importorskip('drillstring_msgs')
 
 from mcap.reader import make_reader  # noqa: E402
-from node_harness import CFG, PARAMS_FILE, Peer, SimProcess, ros_environment  # noqa: E402
+from node_harness import CFG, PARAMS_FILE, SimProcess, node_with_peer, ros_environment  # noqa: E402
 
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
@@ -71,10 +71,7 @@ def test_free_running_speed_close_to_the_offline_simulator():
 
 
 def test_real_time_factor_one_held_over_thirty_seconds():
-    env = ros_environment()
-    sim = SimProcess(env, 'real_time_factor:=1.0', 'lateral_rate:=10.0')
-    peer = Peer(env)
-    try:
+    with node_with_peer('real_time_factor:=1.0', 'lateral_rate:=10.0') as (sim, peer, _):
         assert peer.wait_until(lambda: len(peer.clock) > 200, 120.0), ''.join(sim.stderr)
         with peer.lock:
             wall0, clock0 = peer.clock[-1]
@@ -84,11 +81,6 @@ def test_real_time_factor_one_held_over_thirty_seconds():
         achieved = (clock1 - clock0) / (wall1 - wall0)
         reported = float(peer.diagnostic('real_time_factor_achieved'))
         overruns = peer.diagnostic('pace_overruns')
-    finally:
-        peer.close()
-        sim.proc.send_signal(signal.SIGINT)
-        sim.finish()
-        sim.kill()
     print(
         f'real-time factor over {wall1 - wall0:.1f} s: {achieved:.4f} '
         f'(node: {reported:.4f}, {overruns} pace overruns)'
@@ -111,3 +103,19 @@ def test_duration_stops_with_a_summary_and_startup_errors_are_one_line():
     bad = SimProcess(env, 'rerun:=sideways')
     code, out, err = bad.finish(timeout=60.0)
     assert code == 2 and 'rerun' in err and 'Traceback' not in err
+
+
+def test_solver_failure_finalizes_the_recording_and_exits_nonzero(tmp_path):
+    config = tmp_path / 'stiff.yaml'
+    config.write_text('integrator: {max_iterations: 1, tolerance: 1.0e-14}\n')
+    path = tmp_path / 'failed.mcap'
+    sim = SimProcess(
+        ros_environment(), f'config_file:={config}', f'mcap_path:={path}', 'duration:=2.0'
+    )
+    code, out, err = sim.finish(timeout=120.0)
+    assert code == 1
+    assert 'stopped by: solver error' in out and 'did not converge' in err
+    assert 'Traceback' not in err
+    with path.open('rb') as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and summary.statistics.message_count > 0

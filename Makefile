@@ -82,6 +82,8 @@ $(STAMP_PKG): $(STAMP_MSGS) $(PKG_SOURCES)
 	@rm -rf build/lib build/bdist.* drillstring_ros.egg-info
 	@test -x '$(VENV)/lib/drillstring_ros/sim' \
 		|| { echo 'make setup: error: $(VENV)/lib/drillstring_ros/sim was not installed' >&2; exit 1; }
+	@echo '== drillstring_ros: compiling the numba kernels once (cached in the install)'
+	@cd /tmp && '$(VPY)' -c 'import drillstring_ros as ds; ds.Simulator(ds.load_config()).step(0.01)'
 	@touch '$@'
 
 $(ACTIVATE): scripts/activate-ros $(STAMP_DEPS)

@@ -74,6 +74,7 @@ def test_colcon_builds_both_packages_into_the_install_base(colcon_install: Path)
     share = colcon_install / 'drillstring_ros' / 'share'
     assert (share / 'ament_index' / 'resource_index' / 'packages' / 'drillstring_ros').is_file()
     assert (share / 'drillstring_ros' / 'package.xml').is_file()
+    assert (share / 'drillstring_ros' / 'config' / 'sim.yaml').is_file()
     msgs = colcon_install / 'drillstring_msgs' / 'share' / 'drillstring_msgs' / 'msg'
     assert sorted(p.name for p in msgs.glob('*.msg')) == [
         'BitState.msg',

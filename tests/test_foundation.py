@@ -48,6 +48,8 @@ def test_package_prefix_resolves_to_the_venv_with_an_executable_sim(
     sim = VENV / 'lib' / 'drillstring_ros' / 'sim'
     assert sim.is_file() and os.access(sim, os.X_OK)
     assert (VENV / 'share' / 'drillstring_ros' / 'package.xml').is_file()
+    params = VENV / 'share' / 'drillstring_ros' / 'config' / 'sim.yaml'
+    assert params.read_bytes() == (REPO / 'drillstring_ros' / 'params' / 'sim.yaml').read_bytes()
 
 
 def test_sim_launcher_starts_the_node_and_stops_on_sigint(

@@ -33,7 +33,7 @@ TARGETS := help setup sim test lint format bench recordings stickslip clean
 
 help:
 	@echo 'drillstring_ros make targets:'
-	@echo '  setup       create .venv (ROS 2 Jazzy wheels, pinned deps), build drillstring_msgs, install'
+	@echo '  setup       .venv with pinned ROS 2 Jazzy wheels, drillstring_msgs built, package installed'
 	@echo '  sim         setup, then run the simulator on the default scenario into recordings/'
 	@echo '  test        setup, lint, then the whole pytest suite'
 	@echo '  lint        ruff check and ruff format --check'
@@ -103,10 +103,11 @@ format: check $(STAMP_DEPS)
 	'$(VENV)/bin/ruff' format .
 	'$(VENV)/bin/ruff' check --fix .
 
-# pytest exit code 5 (no test collected) fails like any other non-zero code.
+# pytest exit code 5 (no test collected) fails like any other non-zero code, and says so.
 test: setup
 	$(MAKE) --no-print-directory lint
-	$(ROS_ENV) '$(VPY)' -m pytest tests -ra
+	$(ROS_ENV) '$(VPY)' -m pytest tests -ra || { code=$$?; \
+		[ $$code -ne 5 ] || echo 'make test: error: pytest collected no test' >&2; exit $$code; }
 
 bench: setup
 	@files=$$(ls benchmarks/*.py 2>/dev/null || true); \

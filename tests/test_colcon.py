@@ -60,8 +60,6 @@ def colcon_install(ros_env, workspace: Path, run_checked) -> Path:
             str(install),
             '--parallel-workers',
             '1',
-            '--cmake-args',
-            '-DBUILD_TESTING=OFF',
         ]
         output = run_checked(argv, {**ros_env, 'MAKEFLAGS': '-j2'}, timeout=600, cwd=REPO)
         assert 'Summary: 2 packages finished' in output, output

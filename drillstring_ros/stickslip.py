@@ -114,15 +114,16 @@ def write_map(points: list[MapPoint], out: Path) -> list[Path]:
         (axes[1], 'stall_fraction', 'fraction of time below 0.1 top speed'),
     ):
         z = np.array([[getattr(cell[(w, s)], key) for s in speeds] for w in wobs])
-        im = ax.imshow(
-            z,
-            origin='lower',
-            aspect='auto',
-            cmap='magma',
-            extent=(speeds[0], speeds[-1], wobs[0] / 1e3, wobs[-1] / 1e3),
-        )
+        im = ax.imshow(z, origin='lower', aspect='auto', cmap='magma')
+        ax.set_xticks(range(len(speeds)), [f'{v:g}' for v in speeds])
+        ax.set_yticks(range(len(wobs)), [f'{w / 1e3:g}' for w in wobs])
+        for i in range(len(wobs)):
+            for j in range(len(speeds)):
+                ax.text(
+                    j, i, f'{z[i, j]:.2f}', ha='center', va='center', color='tab:cyan', fontsize=8
+                )
         ax.set_xlabel('top-drive speed (rad/s)')
-        ax.set_ylabel('WOB (kN)')
+        ax.set_ylabel('initial WOB (kN)')
         ax.set_title(title)
         fig.colorbar(im, ax=ax)
     fig.tight_layout()

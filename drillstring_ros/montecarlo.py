@@ -164,14 +164,13 @@ def _local(tasks: list[Task], workers: int) -> Iterator[tuple[int, Summary]]:
         for i, t in enumerate(tasks):
             yield i, run_task(t)
         return
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context('spawn')) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context('spawn'))
+    try:
         futures = {pool.submit(run_task, t): i for i, t in enumerate(tasks)}
-        try:
-            for fut in as_completed(futures):
-                yield futures[fut], fut.result()
-        finally:
-            for fut in futures:
-                fut.cancel()
+        for fut in as_completed(futures):
+            yield futures[fut], fut.result()
+    finally:  # on an error or an interrupt, drop what has not started
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _dask(tasks: list[Task], scheduler: str) -> Iterator[tuple[int, Summary]]:

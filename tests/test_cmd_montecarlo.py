@@ -98,3 +98,15 @@ def test_missing_required_option_exits_2():
     with pytest.raises(SystemExit) as exc:
         parse(['--delta', '0.1'])
     assert exc.value.code == 2
+
+
+def test_cli_reports_bad_input_on_one_line(monkeypatch, capsys, tmp_path):
+    from drillstring_ros import cli
+
+    monkeypatch.setattr(cli, 'COMMANDS', {'montecarlo': 'Monte Carlo'})
+    code = cli.main(
+        ['montecarlo', '--delta', '0.9', '--realizations', '2', '--out', str(tmp_path)]
+    )
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count('\n') == 1 and 'sqrt(3/7)' in err and err.startswith('drillstring montecarlo')

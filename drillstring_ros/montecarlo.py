@@ -122,7 +122,7 @@ class MonteCarloResult:
     table: list[dict]  # one row per realization (failed ones included), in order
     seed: int
     wall_time: float  # s for the whole run
-    workers: int
+    workers: int  # local processes, or the Dask workers when scheduler is set
     scheduler: str
 
     @property
@@ -173,11 +173,12 @@ def _local(tasks: list[Task], workers: int) -> Iterator[tuple[int, Summary]]:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _dask(tasks: list[Task], scheduler: str) -> Iterator[tuple[int, Summary]]:
+def _dask(tasks: list[Task], scheduler: str, info: dict) -> Iterator[tuple[int, Summary]]:
     from distributed import Client
     from distributed import as_completed as dask_completed
 
     with Client(scheduler, set_as_default=False) as client:
+        info['workers'] = len(client.scheduler_info()['workers'])
         futures = client.map(run_task, tasks, pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
         for fut in dask_completed(futures, loop=client.loop):
@@ -223,7 +224,8 @@ def run(
     tasks = [Task(with_delta(config, 0.0, seed), spec, seed, MEAN_MODEL)]
     tasks += [Task(cfg, spec, seed, i) for i in range(int(realizations))]
     start = time.perf_counter()
-    stream = _dask(tasks, scheduler) if scheduler else _local(tasks, workers)
+    info = {'workers': workers}
+    stream = _dask(tasks, scheduler, info) if scheduler else _local(tasks, workers)
     results: dict[int, Summary] = {}
     ensemble: Ensemble | None = None
     table: list[dict] = []
@@ -250,6 +252,6 @@ def run(
         table=table,
         seed=seed,
         wall_time=time.perf_counter() - start,
-        workers=1 if scheduler else workers,
+        workers=info['workers'],
         scheduler=scheduler or '',
     )

@@ -132,6 +132,6 @@ def test_dask_local_cluster_gives_the_local_statistics(config, local_run):
         res = montecarlo.run(
             config, 0.1, 4, seed=11, spec=SPEC, scheduler=cluster.scheduler_address
         )
-    assert res.scheduler == cluster.scheduler_address
+    assert res.scheduler == cluster.scheduler_address and res.workers == 2
     assert strip(res.stats.to_json()) == strip(local_run.stats.to_json())
     assert rows(res) == rows(local_run)

@@ -8,6 +8,7 @@ import argparse
 import csv
 import json
 import math
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -200,8 +201,15 @@ def run(args: argparse.Namespace) -> int:
         'scheduler': result.scheduler,
         'wall_time': result.wall_time,
         'throughput': result.throughput(),
+        'mean_model_error': result.mean_model.error or None,
     }
     paths = write_outputs(result, args.out, info)
+    if result.mean_model.failed:
+        print(
+            f'warning: the mean model failed at t = {result.mean_model.failed_at:.3f} s: '
+            f'{result.mean_model.error}',
+            file=sys.stderr,
+        )
     st = result.stats
     rop = st.mean_rop * 1e3
     print(

@@ -108,9 +108,13 @@ def run_task(task: Task) -> Summary:
                 sim.time,
                 time.perf_counter() - start,
             )
-    return summarize(
+    summary = summarize(
         hist, task.spec, task.realization, delta, sim.germ, time.perf_counter() - start
     )
+    if task.spec.keep_history:
+        hist['time'] = np.arange(task.spec.n_samples) * task.spec.sample_dt
+        summary = dataclasses.replace(summary, history=hist)
+    return summary
 
 
 @dataclass(frozen=True)
@@ -209,7 +213,8 @@ def run(
 
     ``workers`` local processes (default: all cores; 1 = in this process) unless ``scheduler``
     names a Dask scheduler. ``progress`` None shows a bar only on a terminal outside CI.
-    ``on_result`` is called with each Summary in realization order.
+    ``on_result`` is called with each Summary in realization order (with its full record in
+    ``history`` when spec.keep_history; the run itself keeps only the reduced parts).
     """
     delta = check_delta(delta)
     if isinstance(realizations, bool) or int(realizations) != realizations or realizations < 1:
@@ -236,13 +241,15 @@ def run(
             bar.update(1)
             while nxt in results:  # aggregate strictly in realization order
                 s = results.pop(nxt)
+                if on_result is not None:
+                    on_result(s)
+                if s.history is not None:  # handed to on_result, not kept
+                    s = dataclasses.replace(s, history=None)
                 if nxt == 0:
                     ensemble = Ensemble(spec, delta, mean_model=s)
                 else:
                     ensemble.add(s)
                     table.append(_row(s))
-                if on_result is not None:
-                    on_result(s)
                 nxt += 1
             if ensemble is not None and ensemble.failed:
                 bar.set_postfix(failed=len(ensemble.failed), refresh=False)

@@ -31,6 +31,7 @@ class RecordSpec:
     window: tuple[float, float] = (6.0, 9.0)  # kept time histories
     x_radial: float = 700.0  # position of the radial displacement signal
     f_max: float = 2.0
+    keep_history: bool = False  # also return the full record (Summary.history), on request
 
     def __post_init__(self) -> None:
         checks = [
@@ -132,6 +133,7 @@ class Summary:
     off_bottom_fraction: float = math.nan
     bit_speed_range: tuple[float, float] = (math.nan, math.nan)  # rad/s, stationary part
     wall_time: float = math.nan  # s spent simulating
+    history: dict[str, np.ndarray] | None = None  # full record, only if spec.keep_history
 
 
 def summarize(

@@ -9,6 +9,7 @@ import pytest
 from matplotlib.image import imread
 
 from drillstring_ros.commands import montecarlo as cmd
+from drillstring_ros.germ import germ_for
 
 
 def parse(argv):
@@ -40,6 +41,38 @@ def run_dir(tmp_path_factory):
     )
     assert cmd.run(args) == 0
     return d / 'out'
+
+
+def test_histories_on_request(tmp_path):
+    cfg = tmp_path / 'cheap.yaml'
+    cfg.write_text('physics: {lateral: false}\n')
+    out = tmp_path / 'out'
+    argv = [
+        '--delta',
+        '0.1',
+        '--realizations',
+        '2',
+        '--duration',
+        '3',
+        '--workers',
+        '1',
+        '--out',
+        str(out),
+        '--config',
+        str(cfg),
+        '--histories',
+    ]
+    assert cmd.run(parse(argv)) == 0
+    names = sorted(p.name for p in (out / 'histories').iterdir())
+    assert names == ['mean_model.npz', 'realization_00000.npz', 'realization_00001.npz']
+    js = json.loads((out / 'statistics.json').read_text())
+    with np.load(out / 'histories' / 'realization_00001.npz') as h:
+        assert len(h['time']) == 301 and h['time'][-1] == pytest.approx(3.0)
+        st = h['time'] >= js['spec']['transient'] - 1e-9
+        depth = h['depth'][st]
+        rate = (depth[-1] - depth[0]) / (h['time'][st][-1] - h['time'][st][0])
+        assert rate == pytest.approx(js['mean_rop']['values'][1], rel=1e-12)
+        np.testing.assert_array_equal(h['germ'], germ_for(0.1, 0, 1))
 
 
 def test_files_written(run_dir):

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import json
 import math
 import sys
@@ -16,7 +17,7 @@ import numpy as np
 
 from drillstring_ros import __version__
 from drillstring_ros.config import load_config
-from drillstring_ros.statistics import SIGNALS, UNITS, EnsembleStats, RecordSpec
+from drillstring_ros.statistics import SIGNALS, UNITS, EnsembleStats, RecordSpec, Summary
 
 if TYPE_CHECKING:
     from drillstring_ros.montecarlo import MonteCarloResult
@@ -83,6 +84,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=0.01,
         metavar='S',
         help='recording interval, s (default 0.01)',
+    )
+    parser.add_argument(
+        '--histories',
+        action='store_true',
+        help='also write the full record of every realization to DIR/histories/*.npz',
     )
     parser.add_argument(
         '--progress',
@@ -172,6 +178,19 @@ def _clean(x):
     return x
 
 
+def _history_writer(directory: Path):
+    """A callback writing each realization's full record (SI units) as compressed npz."""
+    directory.mkdir(parents=True, exist_ok=True)
+
+    def write(s: Summary) -> None:
+        if s.history is None:  # failed: no record
+            return
+        name = 'mean_model' if s.realization < 0 else f'realization_{s.realization:05d}'
+        np.savez_compressed(directory / f'{name}.npz', germ=s.germ, **s.history)
+
+    return write
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the analysis, write the files, print a short summary; returns the exit code."""
     from drillstring_ros import montecarlo  # the simulator stack only when running
@@ -180,6 +199,10 @@ def run(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     seed = config.uncertainty.seed if args.seed is None else args.seed
     spec = RecordSpec.for_duration(args.duration, args.sample_dt)
+    on_result = None
+    if args.histories:
+        spec = dataclasses.replace(spec, keep_history=True)
+        on_result = _history_writer(args.out / 'histories')
     result = montecarlo.run(
         config,
         args.delta,
@@ -189,6 +212,7 @@ def run(args: argparse.Namespace) -> int:
         workers=args.workers,
         scheduler=args.scheduler,
         progress=args.progress,
+        on_result=on_result,
     )
     info = {
         'version': __version__,

@@ -135,3 +135,13 @@ def test_dask_local_cluster_gives_the_local_statistics(config, local_run):
     assert res.scheduler == cluster.scheduler_address and res.workers == 2
     assert strip(res.stats.to_json()) == strip(local_run.stats.to_json())
     assert rows(res) == rows(local_run)
+
+
+def test_real_solver_failures_in_worker_processes(config):
+    """A configuration whose fixed point cannot converge fails every realization for real."""
+    bad = replace(config, integrator={'max_iterations': 1, 'tolerance': 1e-14})
+    short = RecordSpec(duration=0.5, transient=0.1, window=(0.1, 0.5))
+    with pytest.raises(ValueError, match=r'no successful realization out of 2 \(2 failed\)'):
+        montecarlo.run(bad, 0.1, 2, seed=0, spec=short, workers=2)
+    s = montecarlo.run_task(montecarlo.Task(montecarlo.with_delta(bad, 0.1), short, 0, 0))
+    assert s.failed and s.error.startswith('SolverError') and s.failed_at == 0.0

@@ -59,11 +59,19 @@ def spectrum_figure(stats: EnsembleStats, signal: str) -> Figure:
     return fig
 
 
+def representative(values: np.ndarray, count: int) -> list[int]:
+    """Indices of ``count`` entries at evenly spaced ranks of ``values`` (min and max included)."""
+    order = np.argsort(values, kind='stable')
+    ranks = np.unique(np.round(np.linspace(0, len(values) - 1, min(count, len(values)))))
+    return sorted(int(order[int(r)]) for r in ranks)
+
+
 def time_figure(stats: EnsembleStats, signal: str, shown: int = 5) -> Figure:
     """Time history of ``signal`` over the kept window: envelope, means and a few realizations.
 
-    The first ``shown`` realizations are drawn, plus up to ``shown`` that lost contact with
-    the rock, those in a distinct colour and marked in the legend.
+    ``shown`` realizations spread over the distribution of the mean ROP (lowest, highest and
+    evenly spaced ranks between) are drawn, plus up to ``shown`` that lost contact with the
+    rock, those in a distinct colour, labelled with their index.
     """
     label, unit, factor = DISPLAY[signal]
     band = stats.time[signal]
@@ -71,7 +79,7 @@ def time_figure(stats: EnsembleStats, signal: str, shown: int = 5) -> Figure:
     ax = fig.subplots()
     _band(ax, band, factor)
     lost = np.flatnonzero(stats.lost_contact)[:shown]
-    kept = [i for i in range(min(shown, len(stats.realizations))) if i not in set(lost)]
+    kept = [i for i in representative(stats.mean_rop, shown) if i not in set(lost)]
     for n, i in enumerate(kept):
         ax.plot(
             band.axis,

@@ -43,7 +43,15 @@ def test_time_figure_marks_lost_contact(stats):
     assert texts == ['#17', '#3']
     assert '2 realizations lose contact' in ax.get_title()
     blue = [ln for ln in ax.get_lines() if ln.get_color() == 'tab:blue']
-    assert len(blue) == 3  # the first 4 less the one already drawn as lost
+    # mean ROP grows with the index: ranks 0, 13, 26, 39 are realizations 0, 13, 26, 39
+    assert len(blue) == 4
+    np.testing.assert_allclose(blue[1].get_ydata(), stats.windows['rop'][13] * 1e3)
+
+
+def test_representative_ranks():
+    v = np.array([5.0, 1.0, 3.0, 4.0, 2.0])
+    assert figures.representative(v, 3) == [0, 1, 2]  # min (1), median (3), max (5)
+    assert figures.representative(v, 10) == [0, 1, 2, 3, 4]
 
 
 def test_write_all_gives_valid_pngs(stats, tmp_path):

@@ -53,8 +53,14 @@ def ros_environment() -> dict[str, str]:
 class SimProcess:
     """The node in its own process; stderr collected by a reader thread."""
 
-    def __init__(self, env: dict[str, str], *params: str, params_file: Path | None = None):
-        args = node_command() + ['--ros-args']
+    def __init__(
+        self,
+        env: dict[str, str],
+        *params: str,
+        params_file: Path | None = None,
+        command: list[str] | None = None,
+    ):
+        args = (command or node_command()) + ['--ros-args']
         if params_file is not None:
             args += ['--params-file', str(params_file)]
         for p in params:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import time
+from pathlib import Path
 
 import pytest
 
@@ -119,3 +120,25 @@ def test_solver_failure_finalizes_the_recording_and_exits_nonzero(tmp_path):
     with path.open('rb') as f:
         summary = make_reader(f).get_summary()
     assert summary is not None and summary.statistics.message_count > 0
+
+
+def test_ros2_run_executable_with_the_installed_params_file():
+    """What ``ros2 run drillstring_ros sim`` executes: <prefix>/lib/drillstring_ros/sim."""
+    packages = pytest.importorskip('ament_index_python.packages')
+    try:
+        prefix = Path(packages.get_package_prefix('drillstring_ros'))
+    except (packages.PackageNotFoundError, ValueError, OSError):
+        pytest.skip('drillstring_ros is not installed in an ament prefix')
+    exe = prefix / 'lib' / 'drillstring_ros' / 'sim'
+    params = prefix / 'share' / 'drillstring_ros' / 'config' / 'sim.yaml'
+    assert exe.is_file() and params.is_file()
+    sim = SimProcess(
+        ros_environment(),
+        'duration:=0.5',
+        'real_time_factor:=0',
+        params_file=params,
+        command=[str(exe)],
+    )
+    code, out, err = sim.finish(timeout=120.0)
+    assert code == 0, err
+    assert '0.500 s simulated' in out

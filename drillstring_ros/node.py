@@ -377,9 +377,9 @@ class SimNode(Node):
             'real_time_factor_mean': f'{s.run_sim / s.run_wall:.4f}' if s.run_wall else '0',
             'control_periods': s.steps,
             'step_cost_mean_ms': f'{cost * 1e3:.3f}',
-            'step_cost_max_ms': f'{w.cost_max * 1e3:.3f}',
+            'step_cost_max_ms': f'{s.cost_max * 1e3:.3f}',
             'iterations_mean': f'{(s.iterations_sum - w.iterations_sum) / n:.2f}' if n else '0',
-            'iterations_max': w.iterations_max,
+            'iterations_max': s.iterations_max,
             'pace_overruns': s.overruns,
             'commands_accepted': s.accepted,
             'commands_rejected': s.rejected,
@@ -489,7 +489,10 @@ class SimNode(Node):
                 setpoint, self._setpoint = self._setpoint, None
             period = 1.0 / values['publish_rate']
             if request is not None:
-                sample = self._reset(request, values)
+                try:
+                    sample = self._reset(request, values)
+                finally:
+                    request['done'].set()
                 offset = self._stats.node_time + period - sample.time
                 next_lateral = self._emit(sample, offset, values, offset + sample.time)
                 settings = None
@@ -566,7 +569,6 @@ class SimNode(Node):
             self._stats.resets += 1
         request['ok'] = True
         request['message'] = f'reset at t = {self._stats.node_time:.3f} s: {what}{realization}'
-        request['done'].set()
         self.get_logger().info(request['message'])
         return sample
 

@@ -46,7 +46,9 @@ def test_setpoint_step_followed_within_the_acceleration_limit(rig):
     t_cmd = peer.sim_time()
     peer.send(target)
     ramp = (target - TOP0) / MAX_ACCEL
-    peer.wait_sim(t_cmd + ramp + 4.0)
+    # the self-excited torsional oscillation (period about 4.4 s) makes the bit speed swing by
+    # several rad/s: average over about three periods after the ramp
+    peer.wait_sim(t_cmd + ramp + 1.0 + 13.5)
     with peer.lock:
         top = [(t, m.speed) for t, m in peer.top]
         bits = [(t, m) for t, m in peer.bit]
@@ -61,7 +63,7 @@ def test_setpoint_step_followed_within_the_acceleration_limit(rig):
     assert all(abs(s - target) < 1e-9 for t, s in top if t >= reached[0])
     # the bit follows: its mean speed after the ramp is near the new top speed (the string
     # cannot wind up without bound), far from the old one
-    speed_after = [m.speed for t, m in bits if t >= reached[0] + 1.0]
+    speed_after = [m.speed for t, m in bits if reached[0] + 1.0 <= t <= reached[0] + 14.2]
     mean_after = sum(speed_after) / len(speed_after)
     print(f'bit speed mean {mean_after:.3f} rad/s after the step {TOP0} -> {target} rad/s')
     assert abs(mean_after - target) < 0.3 * (target - TOP0)

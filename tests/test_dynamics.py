@@ -252,3 +252,17 @@ def test_reset_restores_the_initial_state():
     assert sim.step(1.0).bit_speed == pytest.approx(
         make(**AXIAL_TORSIONAL).step(1.0).bit_speed, rel=0, abs=0
     )
+
+
+def test_bit_leaves_the_rock_and_comes_back():
+    # A strongly dispersed germ (delta 0.6, seed 4: G12 = -0.46) drives the random WOB to
+    # zero at times: the bit lifts off, flies free and lands on the hole bottom again.
+    sim = make(**AXIAL_TORSIONAL, uncertainty={'delta': 0.6, 'seed': 4})
+    h = history(sim, 20.0, rate=500.0)
+    assert np.all(np.isfinite(h))
+    off = h[:, 7] < 0.5
+    assert off.any() and not off[-1]
+    assert np.count_nonzero(np.diff(off.astype(int)) == -1) >= 1  # landings
+    assert np.all(h[off, 3] == 0.0) and np.all(h[off, 4] == 0.0)  # no WOB/TOB in the air
+    assert h[:, 3].min() >= 0.0
+    assert sim.stats.halvings == 0

@@ -27,19 +27,21 @@ PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/drillstrin
 	$(shell find drillstring_ros -type f \( -name '*.py' -o -name '*.yaml' \) \
 		-not -path '*/__pycache__/*' 2>/dev/null)
 
-TARGETS := help setup sim test lint format bench clean
+TARGETS := help setup sim test lint format bench recordings stickslip clean
 
 .PHONY: $(TARGETS) check
 
 help:
 	@echo 'drillstring_ros make targets:'
-	@echo '  setup  create .venv (ROS 2 Jazzy wheels, pinned deps), build drillstring_msgs, install'
-	@echo '  sim    setup, then run the simulator on the default scenario into recordings/'
-	@echo '  test   setup, lint, then the whole pytest suite'
-	@echo '  lint   ruff check and ruff format --check'
-	@echo '  format ruff format and ruff check --fix'
-	@echo '  bench  setup, then run benchmarks/*.py'
-	@echo '  clean  remove .venv and build products'
+	@echo '  setup       .venv with pinned ROS 2 Jazzy wheels, drillstring_msgs built, package installed'
+	@echo '  sim         setup, then run the simulator on the default scenario into recordings/'
+	@echo '  test        setup, lint, then the whole pytest suite'
+	@echo '  lint        ruff check and ruff format --check'
+	@echo '  format      ruff format and ruff check --fix'
+	@echo '  bench       setup, then run benchmarks/*.py'
+	@echo '  recordings  regenerate the sample recordings in recordings/ (MCAP + RRD)'
+	@echo '  stickslip   regenerate the stick-slip map in docs/stickslip/'
+	@echo '  clean       remove .venv and build products'
 
 check:
 	@sh scripts/check_prereqs.sh '$(PYTHON)' '$(CC)'
@@ -80,6 +82,8 @@ $(STAMP_PKG): $(STAMP_MSGS) $(PKG_SOURCES)
 	@rm -rf build/lib build/bdist.* drillstring_ros.egg-info
 	@test -x '$(VENV)/lib/drillstring_ros/sim' \
 		|| { echo 'make setup: error: $(VENV)/lib/drillstring_ros/sim was not installed' >&2; exit 1; }
+	@echo '== drillstring_ros: compiling the numba kernels once (cached in the install)'
+	@cd /tmp && '$(VPY)' -c 'import drillstring_ros as ds; ds.Simulator(ds.load_config()).step(0.01)'
 	@touch '$@'
 
 $(ACTIVATE): scripts/activate-ros $(STAMP_DEPS)
@@ -99,15 +103,22 @@ format: check $(STAMP_DEPS)
 	'$(VENV)/bin/ruff' format .
 	'$(VENV)/bin/ruff' check --fix .
 
-# pytest exit code 5 (no test collected) fails like any other non-zero code.
+# pytest exit code 5 (no test collected) fails like any other non-zero code, and says so.
 test: setup
 	$(MAKE) --no-print-directory lint
-	$(ROS_ENV) '$(VPY)' -m pytest tests -ra
+	$(ROS_ENV) '$(VPY)' -m pytest tests -ra || { code=$$?; \
+		[ $$code -ne 5 ] || echo 'make test: error: pytest collected no test' >&2; exit $$code; }
 
 bench: setup
 	@files=$$(ls benchmarks/*.py 2>/dev/null || true); \
 	if [ -z "$$files" ]; then echo 'make bench: no benchmarks/*.py yet'; exit 0; fi; \
 	for f in $$files; do echo "== $$f"; $(ROS_ENV) '$(VPY)' "$$f"; done
+
+recordings: setup
+	$(ROS_ENV) '$(VPY)' scripts/make_recordings.py
+
+stickslip: setup
+	$(ROS_ENV) '$(VENV)/bin/drillstring' stickslip --out docs/stickslip
 
 clean:
 	rm -rf '$(VENV)' build install log drillstring_ros.egg-info .pytest_cache .ruff_cache

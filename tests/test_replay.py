@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 pytest.importorskip('mcap_ros2')
-pytest.importorskip('rerun')
+rr = pytest.importorskip('rerun')
 
 from test_rerun import column, entity_rows, expected_rows, rerun_cli  # noqa: E402
 
@@ -30,6 +30,15 @@ DURATION = 6.0
 def rerun_home(tmp_path, monkeypatch):
     monkeypatch.setenv('HOME', str(tmp_path))
     monkeypatch.setenv('XDG_CONFIG_HOME', str(tmp_path / '.config'))
+
+
+def components(path: Path) -> dict[str, set[str]]:
+    """Component columns logged per entity (archetype and field)."""
+    found: dict[str, set[str]] = {}
+    for chunk in rr.chunk.RrdReader(path).stream():
+        names = {n for n in chunk.to_record_batch().schema.names if ':' in n}
+        found.setdefault(chunk.entity_path, set()).update(names)
+    return found
 
 
 def run_replay(*argv: str) -> int:
@@ -66,6 +75,7 @@ def test_replay_equals_the_live_run(tmp_path, capsys):
     replay_rows, replay_static = entity_rows(out)
     assert replay_rows == live_rows == expected_rows(events)
     assert replay_static == live_static
+    assert components(out) == components(live)
     for entity in ['/bit/speed', '/bit/tob', '/top_drive/setpoint', '/lateral/max_radial']:
         t_live, v_live = column(live, entity, 'Scalars:scalars')
         t_replay, v_replay = column(out, entity, 'Scalars:scalars')
@@ -201,3 +211,34 @@ def test_shipped_sample_replays_as_its_rrd(tmp_path):
     t_replay, v_replay = column(out, '/bit/wob', 'Scalars:scalars')
     np.testing.assert_array_equal(t_live, t_replay)
     np.testing.assert_array_equal(np.concatenate(v_live), np.concatenate(v_replay))
+
+
+def test_drillstring_replay_command_line(tmp_path):
+    """`drillstring replay` end to end: output file, exit codes, one-line errors."""
+    import os
+    import sys
+
+    mcap, _, _, _ = live_run(tmp_path)
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get('PYTHONPATH', ''))
+    cmd = [sys.executable, '-m', 'drillstring_ros.cli', 'replay']
+    out = tmp_path / 'cli.rrd'
+    ok = subprocess.run(
+        cmd + [str(mcap), '--rrd', str(out)], capture_output=True, text=True, env=env, timeout=300
+    )
+    assert ok.returncode == 0, ok.stderr
+    assert entity_rows(out)[0]['/bit/speed'] == round(DURATION * 100)
+    bad = tmp_path / 'bad.mcap'
+    bad.write_text('nope')
+    failed = subprocess.run(cmd + [str(bad)], capture_output=True, text=True, env=env, timeout=300)
+    assert failed.returncode == 2
+    assert failed.stderr.strip().count('\n') == 0
+    assert 'not an MCAP file' in failed.stderr
+    both = subprocess.run(
+        cmd + [str(mcap), '--rrd', str(out), '--spawn'],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert both.returncode == 2 and 'not allowed with' in both.stderr

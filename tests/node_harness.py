@@ -7,10 +7,8 @@ from __future__ import annotations
 
 import contextlib
 import os
-import random
 import signal
 import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -35,18 +33,22 @@ MAX_ACCEL = CFG.operation.max_top_accel
 TOP0 = CFG.operation.top_speed
 
 
-def node_command() -> list[str]:
-    """The installed ``drillstring-sim`` next to this interpreter, else the module."""
-    exe = Path(sys.executable).with_name('drillstring-sim')
-    return [str(exe)] if exe.exists() else [sys.executable, '-m', 'drillstring_ros.node']
+def sim_command(prefix: Path) -> list[str]:
+    """The installed ``drillstring-sim`` of the venv ``prefix``."""
+    return [str(prefix / 'bin' / 'drillstring-sim')]
 
 
-def ros_environment() -> dict[str, str]:
-    """A private, localhost-only ROS graph for one node process and its peers."""
-    env = dict(os.environ)
-    env['ROS_DOMAIN_ID'] = str(random.Random(os.getpid() * 1000 + time.time_ns()).randint(1, 100))
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env.setdefault('AMENT_PREFIX_PATH', sys.prefix)
+def shared_env(domain: int, prefix: Path, base: Path) -> dict[str, str]:
+    """Environment of a node shared by a module's tests (``ros_env`` of conftest.py is per test):
+    the session's ROS domain, localhost only, the venv prefix, HOME and logs under ``base``."""
+    env = {k: v for k, v in os.environ.items() if k not in ('PYTHONPATH', 'ROS_LOCALHOST_ONLY')}
+    env.update(
+        ROS_DOMAIN_ID=str(domain),
+        ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+        AMENT_PREFIX_PATH=str(prefix),
+        HOME=str(base),
+        ROS_LOG_DIR=str(base / 'ros_log'),
+    )
     return env
 
 
@@ -55,18 +57,24 @@ class SimProcess:
 
     def __init__(
         self,
+        command: list[str],
         env: dict[str, str],
         *params: str,
         params_file: Path | None = None,
-        command: list[str] | None = None,
     ):
-        args = (command or node_command()) + ['--ros-args']
+        args = command + ['--ros-args']
         if params_file is not None:
             args += ['--params-file', str(params_file)]
         for p in params:
             args += ['-p', p]
         self.proc = subprocess.Popen(
-            args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+            args,
+            env=env,
+            cwd=env['HOME'],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
         )
         self.stdout: list[str] = []
         self.stderr: list[str] = []
@@ -219,14 +227,13 @@ def seconds(t) -> float:
 
 
 @contextlib.contextmanager
-def node_with_peer(*params: str):
+def node_with_peer(command: list[str], env: dict[str, str], *params: str):
     """A node process with ``params`` and a peer that has received its first states."""
-    env = ros_environment()
-    sim = SimProcess(env, *params)
+    sim = SimProcess(command, env, *params)
     peer = Peer(env)
     try:
         assert peer.wait_until(lambda: len(peer.bit) > 5, 120.0), ''.join(sim.stderr)
-        yield sim, peer, env
+        yield sim, peer
     finally:
         peer.close()
         sim.proc.send_signal(signal.SIGINT)

@@ -19,14 +19,26 @@ pytest.importorskip('rclpy')
 pytest.importorskip('drillstring_msgs')
 
 from drillstring_msgs.msg import BitState  # noqa: E402
-from node_harness import CFG, MAX_ACCEL, TOP0, node_with_peer  # noqa: E402
+from node_harness import (  # noqa: E402
+    CFG,
+    MAX_ACCEL,
+    TOP0,
+    node_with_peer,
+    shared_env,
+    sim_command,
+)
 
 
 @pytest.fixture(scope='module')
-def rig():
+def rig(ros_domain_id, installed_package, tmp_path_factory):
     """One node (real time factor 3, default scenario) and a peer in this process."""
-    with node_with_peer('real_time_factor:=3.0', 'lateral_rate:=5.0') as running:
-        yield running
+    env = shared_env(ros_domain_id, installed_package, tmp_path_factory.mktemp('rig'))
+    command = sim_command(installed_package)
+    with node_with_peer(command, env, 'real_time_factor:=3.0', 'lateral_rate:=5.0') as (
+        sim,
+        peer,
+    ):
+        yield sim, peer, env
 
 
 def physical(bits: list[BitState]) -> None:
@@ -56,8 +68,11 @@ def test_setpoint_step_followed_within_the_acceleration_limit(rig):
     assert abs(before[-1] - TOP0) < 1e-9
     reached = [t for t, s in top if abs(s - target) < 1e-9]
     assert reached, f'top speed never reached {target}: last {top[-1]}'
-    # at full acceleration the ramp takes `ramp` s; the command arrives within one period
-    assert t_cmd + ramp - 0.05 <= reached[0] <= t_cmd + ramp + 0.3
+    started = [t for t, s in top if t > t_cmd and abs(s - TOP0) > 1e-9][0]
+    print(f'command latency {started - t_cmd:.3f} s, ramp {reached[0] - started:.3f} s')
+    assert started - t_cmd < 1.0  # s of simulated time: the command reached the node
+    # at full acceleration the ramp takes `ramp` s (sampled once per 10 ms control period)
+    assert ramp - 0.011 <= reached[0] - started <= ramp + 0.011
     assert all(abs(s - target) < 1e-9 for t, s in top if t >= reached[0])
     # the bit follows: its mean speed after the ramp is near the new top speed (the string
     # cannot wind up without bound), far from the old one
@@ -73,6 +88,7 @@ def test_use_sim_time_peer_sees_clock_advance_with_the_stamps(rig):
     probe = subprocess.run(
         [sys.executable, '-c', PROBE],
         env=env,
+        cwd=env['HOME'],
         capture_output=True,
         text=True,
         timeout=60,

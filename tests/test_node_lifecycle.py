@@ -12,14 +12,17 @@ pytest.importorskip('rclpy')
 pytest.importorskip('drillstring_msgs')
 
 from mcap.reader import make_reader  # noqa: E402
-from node_harness import CFG, PARAMS_FILE, SimProcess, node_with_peer, ros_environment  # noqa: E402
+from node_harness import CFG, PARAMS_FILE, SimProcess, node_with_peer, sim_command  # noqa: E402
 
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
-def test_signal_shuts_down_cleanly_within_two_seconds(signum, tmp_path):
-    env = ros_environment()
+def test_signal_shuts_down_cleanly_within_two_seconds(
+    signum, tmp_path, ros_env, installed_package
+):
     path = tmp_path / 'run.mcap'
-    sim = SimProcess(env, 'real_time_factor:=1.0', f'mcap_path:={path}')
+    sim = SimProcess(
+        sim_command(installed_package), ros_env, 'real_time_factor:=1.0', f'mcap_path:={path}'
+    )
     try:
         assert sim.wait_log('stepping', 120.0), ''.join(sim.stderr)
         time.sleep(1.5)
@@ -55,14 +58,16 @@ def offline_rtf(duration: float) -> float:
     return run_offline(sim, duration)['real_time_factor']
 
 
-def test_free_running_speed_close_to_the_offline_simulator():
+def test_free_running_speed_close_to_the_offline_simulator(ros_env, installed_package):
     """Best of three runs each, interleaved: the machine is shared, the best is the least
     disturbed measure of either."""
     duration = 5.0
     offline, node = [], []
     for _ in range(3):
         offline.append(offline_rtf(duration))
-        sim = SimProcess(ros_environment(), f'duration:={duration}', 'real_time_factor:=0')
+        sim = SimProcess(
+            sim_command(installed_package), ros_env, f'duration:={duration}', 'real_time_factor:=0'
+        )
         code, out, err = sim.finish(timeout=300.0)
         assert code == 0, err
         node.append(float(out.split('real-time factor')[1].split()[0]))
@@ -71,8 +76,9 @@ def test_free_running_speed_close_to_the_offline_simulator():
     assert ratio >= 0.8
 
 
-def test_real_time_factor_one_held_over_thirty_seconds():
-    with node_with_peer('real_time_factor:=1.0', 'lateral_rate:=10.0') as (sim, peer, _):
+def test_real_time_factor_one_held_over_thirty_seconds(ros_env, installed_package):
+    params = ('real_time_factor:=1.0', 'lateral_rate:=10.0')
+    with node_with_peer(sim_command(installed_package), ros_env, *params) as (sim, peer):
         assert peer.wait_until(lambda: len(peer.clock) > 200, 120.0), ''.join(sim.stderr)
         with peer.lock:
             wall0, clock0 = peer.clock[-1]
@@ -90,28 +96,34 @@ def test_real_time_factor_one_held_over_thirty_seconds():
     assert abs(reported - 1.0) < 0.05
 
 
-def test_duration_stops_with_a_summary_and_startup_errors_are_one_line():
-    env = ros_environment()
-    sim = SimProcess(env, 'duration:=1.5', 'real_time_factor:=0', params_file=PARAMS_FILE)
+def test_duration_stops_with_a_summary_and_startup_errors_are_one_line(ros_env, installed_package):
+    env, command = ros_env, sim_command(installed_package)
+    sim = SimProcess(command, env, 'duration:=1.5', 'real_time_factor:=0', params_file=PARAMS_FILE)
     code, out, err = sim.finish(timeout=120.0)
     assert code == 0, err
     for text in ('1.500 s simulated', 'mean ROP', 'mean WOB', 'bit speed', 'real-time factor'):
         assert text in out
-    bad = SimProcess(env, 'delta:=0.9')
+    bad = SimProcess(command, env, 'delta:=0.9')
     code, out, err = bad.finish(timeout=60.0)
     assert code == 2
     assert 'delta' in err and 'Traceback' not in err
-    bad = SimProcess(env, 'rerun:=sideways')
+    bad = SimProcess(command, env, 'rerun:=sideways')
     code, out, err = bad.finish(timeout=60.0)
     assert code == 2 and 'rerun' in err and 'Traceback' not in err
 
 
-def test_solver_failure_finalizes_the_recording_and_exits_nonzero(tmp_path):
+def test_solver_failure_finalizes_the_recording_and_exits_nonzero(
+    tmp_path, ros_env, installed_package
+):
     config = tmp_path / 'stiff.yaml'
     config.write_text('integrator: {max_iterations: 1, tolerance: 1.0e-14}\n')
     path = tmp_path / 'failed.mcap'
     sim = SimProcess(
-        ros_environment(), f'config_file:={config}', f'mcap_path:={path}', 'duration:=2.0'
+        sim_command(installed_package),
+        ros_env,
+        f'config_file:={config}',
+        f'mcap_path:={path}',
+        'duration:=2.0',
     )
     code, out, err = sim.finish(timeout=120.0)
     assert code == 1
@@ -122,22 +134,17 @@ def test_solver_failure_finalizes_the_recording_and_exits_nonzero(tmp_path):
     assert summary is not None and summary.statistics.message_count > 0
 
 
-def test_ros2_run_executable_with_the_installed_params_file():
+def test_ros2_run_executable_with_the_installed_params_file(ros_env, monkeypatch):
     """What ``ros2 run drillstring_ros sim`` executes: <prefix>/lib/drillstring_ros/sim."""
-    packages = pytest.importorskip('ament_index_python.packages')
-    try:
-        prefix = Path(packages.get_package_prefix('drillstring_ros'))
-    except (packages.PackageNotFoundError, ValueError, OSError):
-        pytest.skip('drillstring_ros is not installed in an ament prefix')
+    from ament_index_python.packages import get_package_prefix
+
+    monkeypatch.setenv('AMENT_PREFIX_PATH', ros_env['AMENT_PREFIX_PATH'])
+    prefix = Path(get_package_prefix('drillstring_ros'))
     exe = prefix / 'lib' / 'drillstring_ros' / 'sim'
     params = prefix / 'share' / 'drillstring_ros' / 'config' / 'sim.yaml'
     assert exe.is_file() and params.is_file()
     sim = SimProcess(
-        ros_environment(),
-        'duration:=0.5',
-        'real_time_factor:=0',
-        params_file=params,
-        command=[str(exe)],
+        [str(exe)], ros_env, 'duration:=0.5', 'real_time_factor:=0', params_file=params
     )
     code, out, err = sim.finish(timeout=120.0)
     assert code == 0, err

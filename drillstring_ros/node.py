@@ -270,7 +270,7 @@ class SimNode(Node):
         if not wanted:
             return []
         info = run_info(self._sim, v['publish_rate'], v['lateral_rate'])
-        sinks = []
+        sinks: list[tuple[str, str, Any]] = []
         for kind, where in wanted:
             try:
                 if kind == 'mcap':
@@ -282,14 +282,15 @@ class SimNode(Node):
 
                     sink = RerunSink(v['rerun'], v['rrd_path'] or None, v['rerun_addr'] or None)
                 sink.start(info)
+                problem = sink.error  # sinks record I/O failures instead of raising
             except ImportError as exc:
-                for _, _, s in sinks:
-                    s.close()
-                raise StartupError(f'{kind} recording needs {exc.name}: {exc}') from None
+                problem = f'needs {exc.name}: {exc}'
             except (OSError, ValueError, RuntimeError) as exc:
+                problem = str(exc)
+            if problem:
                 for _, _, s in sinks:
                     s.close()
-                raise StartupError(f'{kind} recording to {where}: {exc}') from None
+                raise StartupError(f'{kind} recording to {where}: {problem}')
             sinks.append((kind, where, sink))
         return sinks
 

@@ -103,13 +103,18 @@ def test_duration_stops_with_a_summary_and_startup_errors_are_one_line(ros_env, 
     assert code == 0, err
     for text in ('1.500 s simulated', 'mean ROP', 'mean WOB', 'bit speed', 'real-time factor'):
         assert text in out
-    bad = SimProcess(command, env, 'delta:=0.9')
-    code, out, err = bad.finish(timeout=60.0)
-    assert code == 2
-    assert 'delta' in err and 'Traceback' not in err
-    bad = SimProcess(command, env, 'rerun:=sideways')
-    code, out, err = bad.finish(timeout=60.0)
-    assert code == 2 and 'rerun' in err and 'Traceback' not in err
+    startup_errors = [
+        ('delta:=0.9', 'delta'),
+        ('rerun:=sideways', 'rerun'),
+        ('duration:=soon', 'duration'),
+        ('config_file:=/nonexistent/cfg.yaml', '/nonexistent/cfg.yaml'),
+        ('mcap_path:=/nonexistent/run.mcap', '/nonexistent/run.mcap'),
+    ]
+    for param, word in startup_errors:
+        code, out, err = SimProcess(command, env, param).finish(timeout=60.0)
+        assert code == 2, (param, err)
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and word in lines[0] and 'Traceback' not in err, (param, err)
 
 
 def test_solver_failure_finalizes_the_recording_and_exits_nonzero(

@@ -18,6 +18,7 @@ import signal
 import sys
 import threading
 import time
+from pathlib import Path
 from typing import Any, NoReturn
 
 import rclpy
@@ -259,14 +260,14 @@ class SimNode(Node):
         v = self._values
         wanted = []
         if v['mcap_path']:
-            wanted.append(('mcap', v['mcap_path']))
+            wanted.append(('mcap', str(Path(v['mcap_path']).absolute())))
         if v['rerun'] != 'off':
             where = {
-                'save': v['rrd_path'],
-                'spawn': 'viewer',
-                'connect': v['rerun_addr'],
+                'save': str(Path(v['rrd_path']).absolute()) if v['rrd_path'] else '',
+                'spawn': 'a new viewer',
+                'connect': v['rerun_addr'] or 'the local viewer',
             }
-            wanted.append(('rerun', where[v['rerun']] or 'local viewer'))
+            wanted.append(('rerun', where[v['rerun']]))
         if not wanted:
             return []
         info = run_info(self._sim, v['publish_rate'], v['lateral_rate'])

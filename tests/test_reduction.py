@@ -309,7 +309,7 @@ def test_torsion_all_modes_reproduce_the_full_newmark(torsion_reference):
     got = torsion_samples(56, dt)
     published = 0.5 * (lam[step::step] + lam[step - 1 : -1 : step])  # mean of consecutive
     assert np.abs(got[:, 0] - v[step::step, -1]).max() < 1e-7  # rad/s, bit speed
-    assert np.abs(got[:, 1] - published).max() < 1e-4 * np.abs(published).max()  # N m
+    assert np.abs(got[:, 1] - published).max() < 1e-7 * np.abs(published).max()  # N m
     np.testing.assert_allclose(got[:, 2], v[step::step, 0], rtol=0, atol=1e-9)  # top speed
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from drillstring_msgs.msg import BitState, TopDriveCommand, TopDriveState
+from drillstring_msgs.msg import BitState, LateralDisplacement, TopDriveCommand, TopDriveState
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
@@ -126,11 +126,15 @@ class Peer:
         self.lock = threading.Lock()
         self.bit: list[tuple[float, BitState]] = []
         self.top: list[tuple[float, TopDriveState]] = []
+        self.lateral: list[tuple[float, LateralDisplacement]] = []
         self.clock: list[tuple[float, float]] = []  # (wall receive time, clock)
         self.diag: list[dict[str, str]] = []
         n = self.node
         n.create_subscription(BitState, 'bit/state', self._keep(self.bit), 100)
         n.create_subscription(TopDriveState, 'top_drive/state', self._keep(self.top), 100)
+        n.create_subscription(
+            LateralDisplacement, 'drillstring/lateral', self._keep(self.lateral), 10
+        )
         n.create_subscription(Clock, '/clock', self._on_clock, qos_profile_sensor_data)
         n.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 10)
         self.cmd = n.create_publisher(TopDriveCommand, 'top_drive/speed_cmd', 10)

@@ -235,3 +235,26 @@ def test_valid_parameter_update_accepted_integer_as_double(rig):
     value = peer.get_param('real_time_factor')
     assert value.type == 3 and value.double_value == 4.0  # PARAMETER_DOUBLE
     assert peer.set_param('real_time_factor', 3.0).successful
+
+
+def test_rates_change_at_run_time_and_lateral_profiles_are_consistent(rig):
+    sim, peer, _ = rig
+    assert peer.set_param('publish_rate', 50.0).successful
+    assert peer.set_param('lateral_rate', 2.0).successful
+    t0 = peer.sim_time()
+    peer.wait_sim(t0 + 2.5)
+    with peer.lock:
+        bit = [t for t, _ in peer.bit if t > t0 + 0.1]
+        lateral = [(t, m) for t, m in peer.lateral if t > t0 + 0.1]
+    assert peer.set_param('lateral_rate', 5.0).successful
+    assert peer.set_param('publish_rate', 100.0).successful
+    steps = [b - a for a, b in pairwise(bit)]
+    assert min(steps) == pytest.approx(0.02, abs=1e-6) and max(steps) < 0.021
+    spacing = [b[0] - a[0] for a, b in pairwise(lateral)]
+    assert spacing and all(abs(d - 0.5) < 0.021 for d in spacing), spacing
+    n_nodes = CFG.discretization.elements + 1
+    for _, m in lateral:
+        assert len(m.x) == len(m.y) == len(m.z) == len(m.radial) == len(m.contact) == n_nodes
+        assert m.x[0] == 0.0 and m.x[-1] == pytest.approx(CFG.geometry.length)
+        for y, z, r in zip(m.y, m.z, m.radial, strict=True):
+            assert r == pytest.approx(math.hypot(y, z), abs=1e-12)

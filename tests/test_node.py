@@ -28,6 +28,8 @@ from node_harness import (  # noqa: E402
     sim_command,
 )
 
+from drillstring_ros.node_params import SPECS  # noqa: E402
+
 
 @pytest.fixture(scope='module')
 def rig(ros_domain_id, installed_package, tmp_path_factory):
@@ -258,3 +260,19 @@ def test_rates_change_at_run_time_and_lateral_profiles_are_consistent(rig):
         assert m.x[0] == 0.0 and m.x[-1] == pytest.approx(CFG.geometry.length)
         for y, z, r in zip(m.y, m.z, m.radial, strict=True):
             assert r == pytest.approx(math.hypot(y, z), abs=1e-12)
+
+
+def test_every_parameter_is_described_with_its_range(rig):
+    sim, peer, _ = rig
+    names = [spec.name for spec in SPECS]
+    response = peer.call(peer.params.describe_parameters(names))
+    described = dict(zip(names, response.descriptors, strict=True))
+    for spec in SPECS:
+        d = described[spec.name]
+        assert d.description, spec.name
+        assert d.read_only == spec.read_only, spec.name
+        if spec.kind is float and spec.low is not None:
+            (r,) = d.floating_point_range
+            assert (r.from_value, r.to_value) == (spec.low, spec.high), spec.name
+    assert described['config_file'].read_only and not described['real_time_factor'].read_only
+    assert 'one of: off, save, spawn, connect' in described['rerun'].additional_constraints

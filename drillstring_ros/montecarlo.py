@@ -108,9 +108,13 @@ def run_task(task: Task) -> Summary:
                 sim.time,
                 time.perf_counter() - start,
             )
-    return summarize(
+    summary = summarize(
         hist, task.spec, task.realization, delta, sim.germ, time.perf_counter() - start
     )
+    if task.spec.keep_history:
+        hist['time'] = np.arange(task.spec.n_samples) * task.spec.sample_dt
+        summary = dataclasses.replace(summary, history=hist)
+    return summary
 
 
 @dataclass(frozen=True)
@@ -122,7 +126,7 @@ class MonteCarloResult:
     table: list[dict]  # one row per realization (failed ones included), in order
     seed: int
     wall_time: float  # s for the whole run
-    workers: int
+    workers: int  # local processes, or the Dask workers when scheduler is set
     scheduler: str
 
     @property
@@ -164,21 +168,21 @@ def _local(tasks: list[Task], workers: int) -> Iterator[tuple[int, Summary]]:
         for i, t in enumerate(tasks):
             yield i, run_task(t)
         return
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context('spawn')) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context('spawn'))
+    try:
         futures = {pool.submit(run_task, t): i for i, t in enumerate(tasks)}
-        try:
-            for fut in as_completed(futures):
-                yield futures[fut], fut.result()
-        finally:
-            for fut in futures:
-                fut.cancel()
+        for fut in as_completed(futures):
+            yield futures[fut], fut.result()
+    finally:  # on an error or an interrupt, drop what has not started
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _dask(tasks: list[Task], scheduler: str) -> Iterator[tuple[int, Summary]]:
+def _dask(tasks: list[Task], scheduler: str, info: dict) -> Iterator[tuple[int, Summary]]:
     from distributed import Client
     from distributed import as_completed as dask_completed
 
     with Client(scheduler, set_as_default=False) as client:
+        info['workers'] = len(client.scheduler_info()['workers'])
         futures = client.map(run_task, tasks, pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
         for fut in dask_completed(futures, loop=client.loop):
@@ -209,7 +213,8 @@ def run(
 
     ``workers`` local processes (default: all cores; 1 = in this process) unless ``scheduler``
     names a Dask scheduler. ``progress`` None shows a bar only on a terminal outside CI.
-    ``on_result`` is called with each Summary in realization order.
+    ``on_result`` is called with each Summary in realization order (with its full record in
+    ``history`` when spec.keep_history; the run itself keeps only the reduced parts).
     """
     delta = check_delta(delta)
     if isinstance(realizations, bool) or int(realizations) != realizations or realizations < 1:
@@ -224,7 +229,8 @@ def run(
     tasks = [Task(with_delta(config, 0.0, seed), spec, seed, MEAN_MODEL)]
     tasks += [Task(cfg, spec, seed, i) for i in range(int(realizations))]
     start = time.perf_counter()
-    stream = _dask(tasks, scheduler) if scheduler else _local(tasks, workers)
+    info = {'workers': workers}
+    stream = _dask(tasks, scheduler, info) if scheduler else _local(tasks, workers)
     results: dict[int, Summary] = {}
     ensemble: Ensemble | None = None
     table: list[dict] = []
@@ -235,13 +241,15 @@ def run(
             bar.update(1)
             while nxt in results:  # aggregate strictly in realization order
                 s = results.pop(nxt)
+                if on_result is not None:
+                    on_result(s)
+                if s.history is not None:  # handed to on_result, not kept
+                    s = dataclasses.replace(s, history=None)
                 if nxt == 0:
                     ensemble = Ensemble(spec, delta, mean_model=s)
                 else:
                     ensemble.add(s)
                     table.append(_row(s))
-                if on_result is not None:
-                    on_result(s)
                 nxt += 1
             if ensemble is not None and ensemble.failed:
                 bar.set_postfix(failed=len(ensemble.failed), refresh=False)
@@ -251,6 +259,6 @@ def run(
         table=table,
         seed=seed,
         wall_time=time.perf_counter() - start,
-        workers=1 if scheduler else workers,
+        workers=info['workers'],
         scheduler=scheduler or '',
     )

@@ -12,7 +12,6 @@ import pytest
 from conftest import REPO
 
 NODE_NAME = 'drillstring_sim'
-NODE_MISSING = not (REPO / 'drillstring_ros' / 'node.py').is_file()
 
 SOURCED_PROBE = """
 import drillstring_msgs.msg, drillstring_ros
@@ -75,6 +74,7 @@ def test_colcon_builds_both_packages_into_the_install_base(colcon_install: Path)
     share = colcon_install / 'drillstring_ros' / 'share'
     assert (share / 'ament_index' / 'resource_index' / 'packages' / 'drillstring_ros').is_file()
     assert (share / 'drillstring_ros' / 'package.xml').is_file()
+    assert (share / 'drillstring_ros' / 'config' / 'sim.yaml').is_file()
     msgs = colcon_install / 'drillstring_msgs' / 'share' / 'drillstring_msgs' / 'msg'
     assert sorted(p.name for p in msgs.glob('*.msg')) == [
         'BitState.msg',
@@ -97,7 +97,6 @@ def test_the_sourced_workspace_resolves_to_the_colcon_install(
         assert Path(module_file).is_relative_to(colcon_install), module_file
 
 
-@pytest.mark.skipif(NODE_MISSING, reason='drillstring_ros/node.py is not on this branch yet')
 def test_the_colcon_built_sim_starts_the_node(
     colcon_install: Path, ros_env, start_process, wait_for_node
 ) -> None:

@@ -11,14 +11,12 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 from conftest import REPO, VENV
 
 sys.path.insert(0, str(REPO / 'scripts'))
 import fix_cmake_paths  # noqa: E402
 
 NODE_NAME = 'drillstring_sim'
-NODE_MISSING = not (REPO / 'drillstring_ros' / 'node.py').is_file()
 QUIET_SIM_ARGS = ['--ros-args', '-p', "mcap_path:=''", '-p', 'rerun:=off']
 
 PREFIX_PROBE = """
@@ -50,9 +48,10 @@ def test_package_prefix_resolves_to_the_venv_with_an_executable_sim(
     sim = VENV / 'lib' / 'drillstring_ros' / 'sim'
     assert sim.is_file() and os.access(sim, os.X_OK)
     assert (VENV / 'share' / 'drillstring_ros' / 'package.xml').is_file()
+    params = VENV / 'share' / 'drillstring_ros' / 'config' / 'sim.yaml'
+    assert params.read_bytes() == (REPO / 'drillstring_ros' / 'params' / 'sim.yaml').read_bytes()
 
 
-@pytest.mark.skipif(NODE_MISSING, reason='drillstring_ros/node.py is not on this branch yet')
 def test_sim_launcher_starts_the_node_and_stops_on_sigint(
     ros_env, venv_python, run_checked, start_process, wait_for_node
 ) -> None:
@@ -175,8 +174,8 @@ def test_broken_compiler_is_one_clear_line(tmp_path) -> None:
 
 def test_too_old_python_is_one_clear_line(tmp_path) -> None:
     old = tmp_path / 'python-old'
-    # An interpreter that reports version 3.9 and runs the check's code (argv: -c CODE).
-    fake = 'import sys; sys.version_info = (3, 9, 0); exec(sys.argv[2])'
+    # An interpreter that reports version 3.10 and runs the check's code (argv: -c CODE).
+    fake = 'import sys; sys.version_info = (3, 10, 12); exec(sys.argv[2])'
     old.write_text(f'#!/bin/sh\nexec {sys.executable} -c "{fake}" "$@"\n')
     old.chmod(0o755)
-    _assert_one_clear_line(make('setup', f'PYTHON={old}'), 'Python >= 3.10 is required')
+    _assert_one_clear_line(make('setup', f'PYTHON={old}'), 'Python >= 3.11 is required')

@@ -28,6 +28,8 @@ from node_harness import (  # noqa: E402
     sim_command,
 )
 
+from drillstring_ros.node_params import SPECS  # noqa: E402
+
 
 @pytest.fixture(scope='module')
 def rig(ros_domain_id, installed_package, tmp_path_factory):
@@ -237,3 +239,42 @@ def test_valid_parameter_update_accepted_integer_as_double(rig):
     value = peer.get_param('real_time_factor')
     assert value.type == 3 and value.double_value == 4.0  # PARAMETER_DOUBLE
     assert peer.set_param('real_time_factor', 3.0).successful
+
+
+def test_rates_change_at_run_time_and_lateral_profiles_are_consistent(rig):
+    sim, peer, _ = rig
+    assert peer.set_param('publish_rate', 50.0).successful
+    assert peer.set_param('lateral_rate', 2.0).successful
+    t0 = peer.sim_time()
+    peer.wait_sim(t0 + 2.5)
+    with peer.lock:
+        bit = [t for t, _ in peer.bit if t > t0 + 0.1]
+        lateral = [(t, m) for t, m in peer.lateral if t > t0 + 0.1]
+    assert peer.set_param('lateral_rate', 5.0).successful
+    assert peer.set_param('publish_rate', 100.0).successful
+    steps = [b - a for a, b in pairwise(bit)]
+    assert min(steps) == pytest.approx(0.02, abs=1e-6) and max(steps) < 0.021
+    spacing = [b[0] - a[0] for a, b in pairwise(lateral)]
+    assert spacing and all(abs(d - 0.5) < 0.021 for d in spacing), spacing
+    n_nodes = CFG.discretization.elements + 1
+    for _, m in lateral:
+        assert len(m.x) == len(m.y) == len(m.z) == len(m.radial) == len(m.contact) == n_nodes
+        assert m.x[0] == 0.0 and m.x[-1] == pytest.approx(CFG.geometry.length)
+        for y, z, r in zip(m.y, m.z, m.radial, strict=True):
+            assert r == pytest.approx(math.hypot(y, z), abs=1e-12)
+
+
+def test_every_parameter_is_described_with_its_range(rig):
+    sim, peer, _ = rig
+    names = [spec.name for spec in SPECS]
+    response = peer.call(peer.params.describe_parameters(names))
+    described = dict(zip(names, response.descriptors, strict=True))
+    for spec in SPECS:
+        d = described[spec.name]
+        assert d.description, spec.name
+        assert d.read_only == spec.read_only, spec.name
+        if spec.kind is float and spec.low is not None:
+            (r,) = d.floating_point_range
+            assert (r.from_value, r.to_value) == (spec.low, spec.high), spec.name
+    assert described['config_file'].read_only and not described['real_time_factor'].read_only
+    assert 'one of: off, save, spawn, connect' in described['rerun'].additional_constraints

@@ -18,6 +18,7 @@ import signal
 import sys
 import threading
 import time
+from pathlib import Path
 from typing import Any, NoReturn
 
 import rclpy
@@ -259,18 +260,18 @@ class SimNode(Node):
         v = self._values
         wanted = []
         if v['mcap_path']:
-            wanted.append(('mcap', v['mcap_path']))
+            wanted.append(('mcap', str(Path(v['mcap_path']).absolute())))
         if v['rerun'] != 'off':
             where = {
-                'save': v['rrd_path'],
-                'spawn': 'viewer',
-                'connect': v['rerun_addr'],
+                'save': str(Path(v['rrd_path']).absolute()) if v['rrd_path'] else '',
+                'spawn': 'a new viewer',
+                'connect': v['rerun_addr'] or 'the local viewer',
             }
-            wanted.append(('rerun', where[v['rerun']] or 'local viewer'))
+            wanted.append(('rerun', where[v['rerun']]))
         if not wanted:
             return []
         info = run_info(self._sim, v['publish_rate'], v['lateral_rate'])
-        sinks = []
+        sinks: list[tuple[str, str, Any]] = []
         for kind, where in wanted:
             try:
                 if kind == 'mcap':
@@ -282,14 +283,15 @@ class SimNode(Node):
 
                     sink = RerunSink(v['rerun'], v['rrd_path'] or None, v['rerun_addr'] or None)
                 sink.start(info)
+                problem = sink.error  # sinks record I/O failures instead of raising
             except ImportError as exc:
-                for _, _, s in sinks:
-                    s.close()
-                raise StartupError(f'{kind} recording needs {exc.name}: {exc}') from None
+                problem = f'needs {exc.name}: {exc}'
             except (OSError, ValueError, RuntimeError) as exc:
+                problem = str(exc)
+            if problem:
                 for _, _, s in sinks:
                     s.close()
-                raise StartupError(f'{kind} recording to {where}: {exc}') from None
+                raise StartupError(f'{kind} recording to {where}: {problem}')
             sinks.append((kind, where, sink))
         return sinks
 
@@ -377,9 +379,9 @@ class SimNode(Node):
             'real_time_factor_mean': f'{s.run_sim / s.run_wall:.4f}' if s.run_wall else '0',
             'control_periods': s.steps,
             'step_cost_mean_ms': f'{cost * 1e3:.3f}',
-            'step_cost_max_ms': f'{w.cost_max * 1e3:.3f}',
+            'step_cost_max_ms': f'{s.cost_max * 1e3:.3f}',
             'iterations_mean': f'{(s.iterations_sum - w.iterations_sum) / n:.2f}' if n else '0',
-            'iterations_max': w.iterations_max,
+            'iterations_max': s.iterations_max,
             'pace_overruns': s.overruns,
             'commands_accepted': s.accepted,
             'commands_rejected': s.rejected,
@@ -489,7 +491,10 @@ class SimNode(Node):
                 setpoint, self._setpoint = self._setpoint, None
             period = 1.0 / values['publish_rate']
             if request is not None:
-                sample = self._reset(request, values)
+                try:
+                    sample = self._reset(request, values)
+                finally:
+                    request['done'].set()
                 offset = self._stats.node_time + period - sample.time
                 next_lateral = self._emit(sample, offset, values, offset + sample.time)
                 settings = None
@@ -566,7 +571,6 @@ class SimNode(Node):
             self._stats.resets += 1
         request['ok'] = True
         request['message'] = f'reset at t = {self._stats.node_time:.3f} s: {what}{realization}'
-        request['done'].set()
         self.get_logger().info(request['message'])
         return sample
 

@@ -19,14 +19,28 @@ pytest.importorskip('rclpy')
 pytest.importorskip('drillstring_msgs')
 
 from drillstring_msgs.msg import BitState  # noqa: E402
-from node_harness import CFG, MAX_ACCEL, TOP0, node_with_peer  # noqa: E402
+from node_harness import (  # noqa: E402
+    CFG,
+    MAX_ACCEL,
+    TOP0,
+    node_with_peer,
+    shared_env,
+    sim_command,
+)
+
+from drillstring_ros.node_params import SPECS  # noqa: E402
 
 
 @pytest.fixture(scope='module')
-def rig():
+def rig(ros_domain_id, installed_package, tmp_path_factory):
     """One node (real time factor 3, default scenario) and a peer in this process."""
-    with node_with_peer('real_time_factor:=3.0', 'lateral_rate:=5.0') as running:
-        yield running
+    env = shared_env(ros_domain_id, installed_package, tmp_path_factory.mktemp('rig'))
+    command = sim_command(installed_package)
+    with node_with_peer(command, env, 'real_time_factor:=3.0', 'lateral_rate:=5.0') as (
+        sim,
+        peer,
+    ):
+        yield sim, peer, env
 
 
 def physical(bits: list[BitState]) -> None:
@@ -46,7 +60,9 @@ def test_setpoint_step_followed_within_the_acceleration_limit(rig):
     t_cmd = peer.sim_time()
     peer.send(target)
     ramp = (target - TOP0) / MAX_ACCEL
-    peer.wait_sim(t_cmd + ramp + 4.0)
+    # the self-excited torsional oscillation (period about 4.4 s) makes the bit speed swing by
+    # several rad/s: average over about three periods after the ramp
+    peer.wait_sim(t_cmd + ramp + 1.0 + 13.5)
     with peer.lock:
         top = [(t, m.speed) for t, m in peer.top]
         bits = [(t, m) for t, m in peer.bit]
@@ -56,12 +72,15 @@ def test_setpoint_step_followed_within_the_acceleration_limit(rig):
     assert abs(before[-1] - TOP0) < 1e-9
     reached = [t for t, s in top if abs(s - target) < 1e-9]
     assert reached, f'top speed never reached {target}: last {top[-1]}'
-    # at full acceleration the ramp takes `ramp` s; the command arrives within one period
-    assert t_cmd + ramp - 0.05 <= reached[0] <= t_cmd + ramp + 0.3
+    started = [t for t, s in top if t > t_cmd and abs(s - TOP0) > 1e-9][0]
+    print(f'command latency {started - t_cmd:.3f} s, ramp {reached[0] - started:.3f} s')
+    assert started - t_cmd < 1.0  # s of simulated time: the command reached the node
+    # at full acceleration the ramp takes `ramp` s (sampled once per 10 ms control period)
+    assert ramp - 0.011 <= reached[0] - started <= ramp + 0.011
     assert all(abs(s - target) < 1e-9 for t, s in top if t >= reached[0])
     # the bit follows: its mean speed after the ramp is near the new top speed (the string
     # cannot wind up without bound), far from the old one
-    speed_after = [m.speed for t, m in bits if t >= reached[0] + 1.0]
+    speed_after = [m.speed for t, m in bits if reached[0] + 1.0 <= t <= reached[0] + 14.2]
     mean_after = sum(speed_after) / len(speed_after)
     print(f'bit speed mean {mean_after:.3f} rad/s after the step {TOP0} -> {target} rad/s')
     assert abs(mean_after - target) < 0.3 * (target - TOP0)
@@ -73,6 +92,7 @@ def test_use_sim_time_peer_sees_clock_advance_with_the_stamps(rig):
     probe = subprocess.run(
         [sys.executable, '-c', PROBE],
         env=env,
+        cwd=env['HOME'],
         capture_output=True,
         text=True,
         timeout=60,
@@ -219,3 +239,42 @@ def test_valid_parameter_update_accepted_integer_as_double(rig):
     value = peer.get_param('real_time_factor')
     assert value.type == 3 and value.double_value == 4.0  # PARAMETER_DOUBLE
     assert peer.set_param('real_time_factor', 3.0).successful
+
+
+def test_rates_change_at_run_time_and_lateral_profiles_are_consistent(rig):
+    sim, peer, _ = rig
+    assert peer.set_param('publish_rate', 50.0).successful
+    assert peer.set_param('lateral_rate', 2.0).successful
+    t0 = peer.sim_time()
+    peer.wait_sim(t0 + 2.5)
+    with peer.lock:
+        bit = [t for t, _ in peer.bit if t > t0 + 0.1]
+        lateral = [(t, m) for t, m in peer.lateral if t > t0 + 0.1]
+    assert peer.set_param('lateral_rate', 5.0).successful
+    assert peer.set_param('publish_rate', 100.0).successful
+    steps = [b - a for a, b in pairwise(bit)]
+    assert min(steps) == pytest.approx(0.02, abs=1e-6) and max(steps) < 0.021
+    spacing = [b[0] - a[0] for a, b in pairwise(lateral)]
+    assert spacing and all(abs(d - 0.5) < 0.021 for d in spacing), spacing
+    n_nodes = CFG.discretization.elements + 1
+    for _, m in lateral:
+        assert len(m.x) == len(m.y) == len(m.z) == len(m.radial) == len(m.contact) == n_nodes
+        assert m.x[0] == 0.0 and m.x[-1] == pytest.approx(CFG.geometry.length)
+        for y, z, r in zip(m.y, m.z, m.radial, strict=True):
+            assert r == pytest.approx(math.hypot(y, z), abs=1e-12)
+
+
+def test_every_parameter_is_described_with_its_range(rig):
+    sim, peer, _ = rig
+    names = [spec.name for spec in SPECS]
+    response = peer.call(peer.params.describe_parameters(names))
+    described = dict(zip(names, response.descriptors, strict=True))
+    for spec in SPECS:
+        d = described[spec.name]
+        assert d.description, spec.name
+        assert d.read_only == spec.read_only, spec.name
+        if spec.kind is float and spec.low is not None:
+            (r,) = d.floating_point_range
+            assert (r.from_value, r.to_value) == (spec.low, spec.high), spec.name
+    assert described['config_file'].read_only and not described['real_time_factor'].read_only
+    assert 'one of: off, save, spawn, connect' in described['rerun'].additional_constraints

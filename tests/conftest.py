@@ -1,13 +1,16 @@
 """Shared fixtures: the venv, an isolated ROS environment and processes started in it.
 
-- ``ros_env``: a dict environment for child processes: a ROS domain of its own (locked for the
-  whole session, so that concurrent test sessions on one machine never share a domain),
-  ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, ``AMENT_PREFIX_PATH`` = the venv, HOME, XDG and
-  ROS log directories in a temporary directory (rerun analytics and ROS logs stay out of ~).
+- ``ros_env`` (one per test; ``ros_env_module``: one per module): a dict environment for child
+  processes: a ROS domain of its own (locked for the whole session, so that concurrent test
+  sessions on one machine never share a domain), ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``,
+  ``AMENT_PREFIX_PATH`` = the venv, HOME, XDG and ROS log directories in a temporary directory
+  (rerun analytics and ROS logs stay out of ~). ``build_ros_env`` makes one for other scopes.
 - ``start_process``: starts a command with that environment, output in a log file; every process
   still running at the end of the test is stopped (SIGINT, then SIGTERM, then SIGKILL).
-- ``VENV_PYTHON``: the venv interpreter, for ``start_process([VENV_PYTHON, ...])``.
-ROS tests (marked ``ros`` or using ``ros_env``) are skipped, with the reason, only when rclpy
+- ``run_checked``: runs a command to completion, failing the test with its output on error.
+- ``wait_for_node``: whether a node name appears in the ROS graph, seen from another process.
+- ``venv_python`` / ``VENV_PYTHON``: the venv interpreter.
+ROS tests (marked ``ros`` or using ``ros_env*``) are skipped, with the reason, only when rclpy
 cannot be imported; the venv made by ``make setup`` always has it.
 """
 
@@ -46,7 +49,8 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
         return
     skip = pytest.mark.skip(reason=RCLPY_ERROR)
     for item in items:
-        if 'ros' in item.keywords or 'ros_env' in getattr(item, 'fixturenames', ()):
+        fixtures = getattr(item, 'fixturenames', ())
+        if 'ros' in item.keywords or any(name.startswith('ros_env') for name in fixtures):
             item.add_marker(skip)
 
 
@@ -94,32 +98,47 @@ def installed_package() -> Path:
     return VENV
 
 
-@pytest.fixture
-def ros_env(ros_domain_id: int, tmp_path: Path, installed_package: Path) -> dict[str, str]:
-    """Environment for ROS child processes: private domain, localhost only, venv first on PATH."""
-    home = tmp_path / 'home'
+def build_ros_env(domain_id: int, base: Path, prefix: Path) -> dict[str, str]:
+    """Environment for ROS child processes: the domain, localhost only, ``prefix`` (the venv)
+    as ament prefix and first on PATH, HOME/XDG/ROS log directories created under ``base``."""
+    home = base / 'home'
     dirs = {
         'HOME': home,
         'XDG_CONFIG_HOME': home / '.config',
         'XDG_CACHE_HOME': home / '.cache',
         'XDG_DATA_HOME': home / '.local' / 'share',
-        'ROS_LOG_DIR': tmp_path / 'ros_log',
+        'ROS_LOG_DIR': base / 'ros_log',
     }
     for path in dirs.values():
         path.mkdir(parents=True, exist_ok=True)
     env = {key: value for key, value in os.environ.items() if not key.startswith('COLCON_')}
     env.update({key: str(path) for key, path in dirs.items()})
     env.update(
-        ROS_DOMAIN_ID=str(ros_domain_id),
+        ROS_DOMAIN_ID=str(domain_id),
         ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-        AMENT_PREFIX_PATH=str(installed_package),
-        PATH=f'{installed_package / "bin"}{os.pathsep}{env.get("PATH", "")}',
+        AMENT_PREFIX_PATH=str(prefix),
+        PATH=f'{prefix / "bin"}{os.pathsep}{env.get("PATH", "")}',
         PYTHONUNBUFFERED='1',
         PYTHONDONTWRITEBYTECODE='1',
     )
     env.pop('PYTHONPATH', None)
     env.pop('ROS_LOCALHOST_ONLY', None)
     return env
+
+
+@pytest.fixture
+def ros_env(ros_domain_id: int, tmp_path: Path, installed_package: Path) -> dict[str, str]:
+    """The ROS environment of one test (directories under ``tmp_path``)."""
+    return build_ros_env(ros_domain_id, tmp_path, installed_package)
+
+
+@pytest.fixture(scope='module')
+def ros_env_module(
+    ros_domain_id: int, tmp_path_factory: pytest.TempPathFactory, installed_package: Path
+) -> dict[str, str]:
+    """The same environment shared by the tests of one module (e.g. one node for all of them).
+    The domain is the session's: processes a module leaves running are seen by its own tests."""
+    return build_ros_env(ros_domain_id, tmp_path_factory.mktemp('ros_env'), installed_package)
 
 
 class RunningProcess:

@@ -9,7 +9,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from conftest import REPO
+from conftest import REPO, run_command
 
 NODE_NAME = 'drillstring_sim'
 
@@ -37,32 +37,27 @@ def sourced_env(install: Path, env: dict[str, str]) -> dict[str, str]:
 
 
 @pytest.fixture(scope='module')
-def workspace(tmp_path_factory) -> Path:
-    return tmp_path_factory.mktemp('colcon')
-
-
-@pytest.fixture
-def colcon_install(ros_env, workspace: Path, run_checked) -> Path:
-    """Build both packages with colcon (once per module); returns the install base."""
+def colcon_install(ros_env_module, tmp_path_factory) -> Path:
+    """Build both packages with colcon once for the module; returns the install base."""
+    workspace = tmp_path_factory.mktemp('colcon')
     install = workspace / 'install'
-    if not (install / 'setup.bash').is_file():
-        argv = [
-            'colcon',
-            '--log-base',
-            str(workspace / 'log'),
-            'build',
-            '--paths',
-            '.',
-            'msg_defs',
-            '--build-base',
-            str(workspace / 'build'),
-            '--install-base',
-            str(install),
-            '--parallel-workers',
-            '1',
-        ]
-        output = run_checked(argv, {**ros_env, 'MAKEFLAGS': '-j2'}, timeout=600, cwd=REPO)
-        assert 'Summary: 2 packages finished' in output, output
+    argv = [
+        'colcon',
+        '--log-base',
+        str(workspace / 'log'),
+        'build',
+        '--paths',
+        '.',
+        'msg_defs',
+        '--build-base',
+        str(workspace / 'build'),
+        '--install-base',
+        str(install),
+        '--parallel-workers',
+        '1',
+    ]
+    output = run_command(argv, {**ros_env_module, 'MAKEFLAGS': '-j2'}, timeout=600, cwd=REPO)
+    assert 'Summary: 2 packages finished' in output, output
     return install
 
 

@@ -106,7 +106,7 @@ format: check $(STAMP_DEPS)
 # pytest exit code 5 (no test collected) fails like any other non-zero code, and says so.
 test: setup
 	$(MAKE) --no-print-directory lint
-	$(ROS_ENV) '$(VPY)' -m pytest tests -ra || { code=$$?; \
+	$(ROS_ENV) '$(VPY)' -m pytest tests -ra --durations=10 || { code=$$?; \
 		[ $$code -ne 5 ] || echo 'make test: error: pytest collected no test' >&2; exit $$code; }
 
 bench: setup

@@ -114,6 +114,7 @@ class Discretization:
     elements: int = _int(2, 2000)
     modes: Modes
     gauss_points: int = _int(2, 8)
+    torsional_basis: str = field(metadata={'choices': ('free_free', 'held_top')})
 
 
 @dataclass(frozen=True)
@@ -225,8 +226,11 @@ def _value(f: dataclasses.Field, value: Any, key: str):
             raise ConfigError(f'{key}: expected true or false, got {value!r}')
         return value
     if kind == 'str':
+        choices = f.metadata.get('choices')
         if not isinstance(value, str) or not value:
             raise ConfigError(f'{key}: expected a non-empty string, got {value!r}')
+        if choices and value not in choices:
+            raise ConfigError(f'{key}: {value!r} is not one of {", ".join(choices)}')
         return value
     return _check_number(key, value, dict(f.metadata))
 

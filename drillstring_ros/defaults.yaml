@@ -47,6 +47,11 @@ discretization:
   elements: 56                    # finite elements along the string, split by section length
   modes: {lateral: 158, torsional: 4, axial: 3}   # elastic modes kept; plus 2 rigid-body modes
   gauss_points: 4                 # quadrature points per element for the nonlinear forces
+  torsional_basis: free_free      # free_free: the paper's normal modes (top rotation free in
+                                  # the eigenproblem, imposed by a multiplier); held_top: rigid
+                                  # rotation + modes with the top held (Craig-Bampton): with the
+                                  # same 4 modes, mean ROP within 0.01 % of the converged value
+                                  # against 0.8 % (docs/dynamics.md)
 
 physics:                          # switches for the terms of eq. 10 (all on = the paper)
   lateral: true                   # lateral dynamics (off = axial-torsional model only)

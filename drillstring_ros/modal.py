@@ -58,6 +58,23 @@ def _block_modes(K: np.ndarray, M: np.ndarray, idx: np.ndarray, count: int):
     return lam, vec * np.sign(big)
 
 
+def _held_top_modes(K: np.ndarray, M: np.ndarray, idx: np.ndarray, count: int):
+    """Rigid-body mode + the lowest ``count`` modes of the block with its first DOF held.
+
+    The Craig-Bampton basis of a block driven at its first DOF: the constraint mode (rigid
+    motion) and the fixed-interface modes. Columns are mass-normalized, not mutually
+    M-orthogonal (the rigid mode couples to the held modes through the mass).
+    """
+    m = 0.5 * (M[np.ix_(idx, idx)] + M[np.ix_(idx, idx)].T)
+    ones = np.ones(idx.size)
+    rigid = ones / np.sqrt(ones @ m @ ones)
+    lam, held = _block_modes(K, M, idx[1:], count)
+    vec = np.zeros((idx.size, count + 1))
+    vec[:, 0] = rigid
+    vec[1:, 1:] = held
+    return np.concatenate([[0.0], lam]), vec
+
+
 def _signed_sqrt(lam):
     """ω = √λ; an unstable (buckled, λ < 0) mode is reported as −√|λ|, its growth rate."""
     return np.sign(lam) * np.sqrt(np.abs(lam))
@@ -75,7 +92,10 @@ def modal_analysis(config: Config, model: FEModel | None = None) -> ModalBasis:
 
     for fam, j, n in (('axial', U, counts.axial), ('torsional', TX, counts.torsional)):
         idx = nodes + j
-        lam, vec = _block_modes(model.K, model.M, idx, n + 1)
+        if fam == 'torsional' and config.discretization.torsional_basis == 'held_top':
+            lam, vec = _held_top_modes(model.K, model.M, idx, n)
+        else:
+            lam, vec = _block_modes(model.K, model.M, idx, n + 1)
         lam[0] = 0.0  # rigid-body mode: K is exactly singular on this block
         for k in range(lam.size):
             col = np.zeros(n_dof)

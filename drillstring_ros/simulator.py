@@ -108,7 +108,7 @@ class Simulator:
         vel = np.zeros(phi.shape[0])
         vel[U::6] = rop0
         vel[TX::6] = omega0
-        v = phi.T @ (self._M @ vel)
+        v = np.linalg.solve(self._Mr, phi.T @ (self._M @ vel))  # M-projection on the basis
         q = np.zeros(phi.shape[1])
         lateral_y = np.flatnonzero((basis.family == 'lateral') & (basis.plane == 'y'))
         if len(lateral_y) and op.initial_lateral_deflection > 0.0:
@@ -121,7 +121,10 @@ class Simulator:
         if op.initial_twist:
             q += self._static_twist(v, tob0)
         f, touching = self.forces.evaluate(q, v, np.zeros_like(q))
-        rhs = f + self._B @ np.array([0.0, -tob0]) - self._Cr @ v - self._Kr @ q
+        # Bit force at t = 0: on bottom the law balances the static reaction (F_u = 0); with
+        # the bit-rock law off, only the static compensation f_c acts (as in every step).
+        f_u = 0.0 if self.config.physics.bit_rock else op.initial_wob
+        rhs = f + self._B @ np.array([f_u, -tob0]) - self._Cr @ v - self._Kr @ q
         n = len(q)
         aug = np.zeros((n + 1, n + 1))
         aug[:n, :n] = self._Mr
@@ -144,7 +147,7 @@ class Simulator:
         st[7] = wob_m0
         st[8] = op.initial_wob
         st[9] = tob0
-        st[10] = st[15] = float(sol[n])
+        st[10] = st[15] = -float(sol[n])  # M a + b mu = rhs: the top torque is -mu
         self._st = st
         self._halvings = 0
         self._wall = 0.0

@@ -266,3 +266,21 @@ def test_bit_leaves_the_rock_and_comes_back():
     assert np.all(h[off, 3] == 0.0) and np.all(h[off, 4] == 0.0)  # no WOB/TOB in the air
     assert h[:, 3].min() >= 0.0
     assert sim.stats.halvings == 0
+
+
+def test_held_top_torsional_basis_converges_faster():
+    # Limit cycle of the axial-torsional paper case: mean ROP with 4 torsional modes of either
+    # basis against the complete torsional space (56 modes: both bases span it).
+    def mean_rop(basis, modes):
+        sim = make(
+            **AXIAL_TORSIONAL,
+            discretization={'torsional_basis': basis, 'modes': {'torsional': modes}},
+        )
+        h = history(sim, 60.0, rate=20.0)
+        return h[h[:, 0] > 20.0, 2].mean()
+
+    exact = mean_rop('free_free', 56)
+    assert mean_rop('held_top', 56) == pytest.approx(exact, rel=1e-6)
+    err_free = abs(mean_rop('free_free', 4) / exact - 1.0)
+    err_held = abs(mean_rop('held_top', 4) / exact - 1.0)
+    assert err_held < 5e-4 < 3e-3 < err_free

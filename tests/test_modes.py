@@ -80,12 +80,27 @@ def test_rod_closed_forms(kind, ends):
 
 
 def test_free_free_rods_in_the_basis():
-    freqs = modal_analysis(PAPER).frequencies_hz()
+    paper_basis = replace(PAPER, discretization={'torsional_basis': 'free_free'})
+    freqs = modal_analysis(paper_basis).frequencies_hz()
     for kind in ('axial', 'torsional'):
         assert freqs[kind][0] == 0.0
         np.testing.assert_allclose(
             freqs[kind][1:4], rod_frequencies(PAPER, kind, 'free-free'), rtol=5e-3
         )
+
+
+def test_held_top_torsional_basis():
+    # Option: rigid rotation + modes with the top held (Craig-Bampton).
+    basis = modal_analysis(replace(PAPER, discretization={'torsional_basis': 'held_top'}))
+    freqs = basis.frequencies_hz()['torsional']
+    assert freqs[0] == 0.0
+    np.testing.assert_allclose(
+        freqs[1:4], rod_frequencies(PAPER, 'torsional', 'fixed-free'), rtol=5e-3
+    )
+    tors = np.flatnonzero(basis.family == 'torsional')
+    top = basis.phi[5, tors]  # θx of the top node
+    assert top[0] != 0.0 and np.all(top[1:] == 0.0)
+    np.testing.assert_allclose(np.diag(basis.Mr)[tors], 1.0, rtol=1e-12)
 
 
 def uniform_beam(elements: int = 56, lateral: int = 158):

@@ -9,7 +9,7 @@
    20 s run, whose summaries are the only part that grows with N (each worker holds one
    realization at a time, whatever N).
 
-Usage: python benchmarks/bench_montecarlo.py [--realizations 6] [--duration 5] [--workers 2]
+Usage: python benchmarks/bench_montecarlo.py [--realizations 20] [--duration 10] [--workers 2]
        [--memory-realizations 1000] [--memory-duration 2] [--skip-throughput]
 """
 
@@ -98,8 +98,8 @@ def _values(spec: RecordSpec) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument('--realizations', type=int, default=6)
-    p.add_argument('--duration', type=float, default=5.0)
+    p.add_argument('--realizations', type=int, default=20)
+    p.add_argument('--duration', type=float, default=10.0)
     p.add_argument('--workers', type=int, default=2)
     p.add_argument('--memory-realizations', type=int, default=1000)
     p.add_argument('--memory-duration', type=float, default=2.0)

@@ -18,6 +18,7 @@ import signal
 import sys
 import threading
 import time
+from pathlib import Path
 from typing import Any, NoReturn
 
 import rclpy
@@ -259,18 +260,18 @@ class SimNode(Node):
         v = self._values
         wanted = []
         if v['mcap_path']:
-            wanted.append(('mcap', v['mcap_path']))
+            wanted.append(('mcap', str(Path(v['mcap_path']).absolute())))
         if v['rerun'] != 'off':
             where = {
-                'save': v['rrd_path'],
-                'spawn': 'viewer',
-                'connect': v['rerun_addr'],
+                'save': str(Path(v['rrd_path']).absolute()) if v['rrd_path'] else '',
+                'spawn': 'a new viewer',
+                'connect': v['rerun_addr'] or 'the local viewer',
             }
-            wanted.append(('rerun', where[v['rerun']] or 'local viewer'))
+            wanted.append(('rerun', where[v['rerun']]))
         if not wanted:
             return []
         info = run_info(self._sim, v['publish_rate'], v['lateral_rate'])
-        sinks = []
+        sinks: list[tuple[str, str, Any]] = []
         for kind, where in wanted:
             try:
                 if kind == 'mcap':
@@ -282,14 +283,15 @@ class SimNode(Node):
 
                     sink = RerunSink(v['rerun'], v['rrd_path'] or None, v['rerun_addr'] or None)
                 sink.start(info)
+                problem = sink.error  # sinks record I/O failures instead of raising
             except ImportError as exc:
-                for _, _, s in sinks:
-                    s.close()
-                raise StartupError(f'{kind} recording needs {exc.name}: {exc}') from None
+                problem = f'needs {exc.name}: {exc}'
             except (OSError, ValueError, RuntimeError) as exc:
+                problem = str(exc)
+            if problem:
                 for _, _, s in sinks:
                     s.close()
-                raise StartupError(f'{kind} recording to {where}: {exc}') from None
+                raise StartupError(f'{kind} recording to {where}: {problem}')
             sinks.append((kind, where, sink))
         return sinks
 

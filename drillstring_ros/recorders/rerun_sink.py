@@ -14,6 +14,7 @@ contacts}``, ``scene/{string,contacts,borehole}`` (3D, lateral scale exaggerated
 from __future__ import annotations
 
 import math
+import re
 import socket
 import subprocess
 import sys
@@ -175,10 +176,11 @@ class RerunSink(GuardedSink):
             if key in ('level', 'message'):
                 continue
             number = diagnostic_number(value)
+            entity = 'diagnostics/' + _UNSAFE.sub('_', key)
             if number is None:
-                self._log(f'diagnostics/{key}', rr.TextLog(str(value)))
+                self._log(entity, rr.TextLog(str(value)))
             else:
-                self._log(f'diagnostics/{key}', rr.Scalars(number))
+                self._log(entity, rr.Scalars(number))
 
     # --- internals -------------------------------------------------------------------------
     def _log(self, entity: str, archetype, static: bool = False) -> None:
@@ -251,6 +253,9 @@ class RerunSink(GuardedSink):
     def _release(self) -> None:
         if self._rec is not None:
             self._rec.disconnect()
+
+
+_UNSAFE = re.compile(r'[^A-Za-z0-9_./-]')  # entity-path characters rerun takes unescaped
 
 
 def sim_duration(t: float) -> np.timedelta64:

@@ -65,20 +65,7 @@ def main() -> None:
         work = f.work
         t_kernel = per_call(
             lambda: nodal_forces(
-                ua,
-                ut,
-                uy,
-                uz,
-                f.tab,
-                f.consts,
-                f.weights,
-                f.gap,
-                f.radius,
-                f.lat_free,
-                f.contact_par,
-                f.flags,
-                *work,
-                touch,
+                ua, ut, uy, uz, f.tab, f.consts, f.weights, f.args()[4], f.flags, work, touch
             ),
             2000,
         )

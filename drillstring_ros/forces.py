@@ -33,32 +33,17 @@ LOCAL_Z = [3, 4, 9, 10]
 
 
 @njit(cache=True)
-def nodal_forces(
-    ua,
-    ut,
-    uy,
-    uz,
-    tab,
-    consts,
-    wts,
-    gap,
-    radius,
-    lat_free,
-    contact_par,
-    flags,
-    fa,
-    ft,
-    fy,
-    fz,
-    touching,
-):
+def nodal_forces(ua, ut, uy, uz, tab, consts, wts, contact, flags, out, touching):
     """Nodal nonlinear forces from nodal fields (columns: displacement, velocity, acceleration).
 
     ua, ut (n_nodes, 3); uy, uz (2 n_nodes, 3) interleaved (v, θz) and (w, θy). ``tab`` is a
-    tuple of shape tables (n_el, n_g, k): du, tx, dtx, dv, tz, dtz, dw, ty, dty. Outputs fa, ft
-    (n_nodes,), fy, fz (2 n_nodes,), touching (n_nodes,) are overwritten.
+    tuple of shape tables (n_el, n_g, k): du, tx, dtx, dv, tz, dtz, dw, ty, dty; ``contact`` =
+    (gap, radius, lat_free, (k_ip, mu, eps)). Outputs ``out`` = (fa, ft (n_nodes,), fy, fz
+    (2 n_nodes,)) and touching (n_nodes,) are overwritten.
     """
     t_du, t_tx, t_dtx, t_dv, t_tz, t_dtz, t_dw, t_ty, t_dty = tab
+    gap, radius, lat_free, contact_par = contact
+    fa, ft, fy, fz = out
     finite_strain, gyroscopic, impacts = flags[0], flags[1], flags[2]
     fa[:] = 0.0
     ft[:] = 0.0
@@ -157,9 +142,7 @@ def nodal_forces(
 
 
 @njit(cache=True)
-def modal_forces(
-    q, v, acc, fam, tab, consts, wts, gap, radius, lat_free, contact_par, flags, work, touching
-):
+def modal_forces(q, v, acc, fam, tab, consts, wts, contact, flags, work, touching):
     """Reduced nonlinear force (n,) for generalized displacement, velocity, acceleration.
 
     ``fam`` = (ia, it, iy, iz, phia, phit, phiy, phiz): column indices of each family and the
@@ -180,25 +163,7 @@ def modal_forces(
     ut = nodal(it, phit)
     uy = nodal(iy, phiy)
     uz = nodal(iz, phiz)
-    nodal_forces(
-        ua,
-        ut,
-        uy,
-        uz,
-        tab,
-        consts,
-        wts,
-        gap,
-        radius,
-        lat_free,
-        contact_par,
-        flags,
-        fa,
-        ft,
-        fy,
-        fz,
-        touching,
-    )
+    nodal_forces(ua, ut, uy, uz, tab, consts, wts, contact, flags, work, touching)
     f = np.zeros(q.size)
     f[ia] = phia.T @ fa
     f[it] = phit.T @ ft
@@ -334,18 +299,8 @@ class NonlinearForces:
 
     def args(self) -> tuple:
         """Arguments of ``modal_forces`` after (q, v, acc)."""
-        return (
-            self.fam,
-            self.tab,
-            self.consts,
-            self.weights,
-            self.gap,
-            self.radius,
-            self.lat_free,
-            self.contact_par,
-            self.flags,
-            self.work,
-        )
+        contact = (self.gap, self.radius, self.lat_free, self.contact_par)
+        return (self.fam, self.tab, self.consts, self.weights, contact, self.flags, self.work)
 
     def evaluate(self, q: np.ndarray, v: np.ndarray, acc: np.ndarray):
         """Reduced nonlinear force (n,) and per-node contact flags."""

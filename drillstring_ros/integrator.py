@@ -122,7 +122,6 @@ def run_steps(
     A step whose fixed point does not converge in ``max_iter`` iterations (or whose bit solve
     fails) is not applied: the state stays at the last good step and the count is returned.
     """
-    fam, tab, consts, wts, gap, radius, lat_free, contact_par, flags, work = fargs
     a0, a1, beta, gamma, inv_bs = coef[0], coef[1], coef[2], coef[3], coef[4]
     bt = np.ascontiguousarray(B.T)
     tmp_touch = np.zeros(touching.size, dtype=np.bool_)
@@ -149,22 +148,7 @@ def run_steps(
             iters = it + 1
             vk = a1 * (qk - q) + hist_v
             ak = a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
-            f = modal_forces(
-                qk,
-                vk,
-                ak,
-                fam,
-                tab,
-                consts,
-                wts,
-                gap,
-                radius,
-                lat_free,
-                contact_par,
-                flags,
-                work,
-                tmp_touch,
-            )
+            f = modal_forces(qk, vk, ak, *fargs, tmp_touch)
             rhs = hist + f
             q0 = P @ rhs + c * theta
             bq0 = bt @ q0

@@ -90,7 +90,7 @@ def _bit_forces(x0, bq0, Wb, a1, on_bottom, hole, wob0, law_p, law_g, w_guess, w
     return True, wob0 - wob_r, -tob_r, wob_r, tob_r, True, w, wob_m
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # releases the GIL: the node's executor threads run meanwhile
 def run_steps(
     n_steps,
     dt,

@@ -61,7 +61,7 @@ def offline_rtf(duration: float) -> float:
 def test_free_running_speed_close_to_the_offline_simulator(ros_env, installed_package):
     """Best of three runs each, interleaved: the machine is shared, the best is the least
     disturbed measure of either."""
-    duration = 5.0
+    duration = 20.0  # s: at 20-30x real time a shorter run is mostly start-up noise
     offline, node = [], []
     for _ in range(3):
         offline.append(offline_rtf(duration))

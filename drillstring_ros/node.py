@@ -604,7 +604,7 @@ class SimNode(Node):
             lat.header.stamp, lat.header.frame_id = header_stamp, schemas.FRAME_STRING
             self._pub_lat.publish(lat)
             next_lateral = max(next_lateral + 1.0 / rate, t)
-        shifted = dataclasses.replace(sample, time=t)
+        shifted = sample if t == sample.time else dataclasses.replace(sample, time=t)
         for _, _, sink in self._sinks:
             sink.write(shifted, lateral)
         self._summary.add(shifted)

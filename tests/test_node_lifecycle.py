@@ -59,11 +59,11 @@ def offline_rtf(duration: float) -> float:
 
 
 def test_free_running_speed_close_to_the_offline_simulator(ros_env, installed_package):
-    """Best of three runs each, interleaved: the machine is shared, the best is the least
-    disturbed measure of either."""
+    """Interleaved pairs (node run, offline run): the machine is shared and its speed drifts,
+    so each pair is compared under the same conditions and the median ratio is asserted."""
     duration = 20.0  # s: at 20-30x real time a shorter run is mostly start-up noise
     offline, node = [], []
-    for _ in range(3):
+    for _ in range(7):
         offline.append(offline_rtf(duration))
         sim = SimProcess(
             sim_command(installed_package), ros_env, f'duration:={duration}', 'real_time_factor:=0'
@@ -71,8 +71,9 @@ def test_free_running_speed_close_to_the_offline_simulator(ros_env, installed_pa
         code, out, err = sim.finish(timeout=300.0)
         assert code == 0, err
         node.append(float(out.split('real-time factor')[1].split()[0]))
-    ratio = max(node) / max(offline)
-    print(f'real-time factor: node {node}, offline {offline}: best/best {ratio:.3f}')
+    ratios = sorted(n / o for n, o in zip(node, offline, strict=True))
+    ratio = ratios[len(ratios) // 2]
+    print(f'real-time factor: node {node}, offline {offline}: median ratio {ratio:.3f}')
     assert ratio >= 0.8
 
 

@@ -17,6 +17,7 @@ import drillstring_ros as ds
 from drillstring_ros.bitrock import solve_on_bottom
 from drillstring_ros.config import replace
 from drillstring_ros.forces import modal_forces, nodal_forces
+from drillstring_ros.integrator import block_matvec
 
 
 def per_call(fn, repeat: int) -> float:
@@ -71,7 +72,7 @@ def main() -> None:
         )
         ops = sim._operators(sim.dt)
         rhs = np.random.default_rng(0).normal(size=q.size)
-        t_solve = per_call(lambda: ops.P @ rhs + ops.c * 1.0, 5000)
+        t_solve = per_call(lambda: block_matvec(ops.P_blocks, sim._idx, rhs) + ops.c * 1.0, 5000)
         law = sim.law
         t_bit = per_call(
             lambda: solve_on_bottom(

@@ -40,6 +40,7 @@ class StepOperators:
     dt: float
     coef: np.ndarray  # (a0, a1, beta, gamma, inv_bs)
     P: np.ndarray  # (n, n) constrained solution operator
+    P_blocks: tuple  # its diagonal blocks by family (the only non-zero ones)
     c: np.ndarray  # (n,) response to the imposed top rotation
     PB: np.ndarray  # (n, 2) response to unit bit forces
     Wb: np.ndarray  # (2, 2) bit velocity compliance
@@ -47,11 +48,37 @@ class StepOperators:
 
     def args(self) -> tuple:
         """Arguments of ``run_steps`` for these operators."""
-        return (self.coef, self.P, self.c, self.PB, self.Wb, self.r_top)
+        return (self.coef, self.P_blocks, self.c, self.PB, self.Wb, self.r_top)
 
 
-def step_operators(Mr, Cr, Kr, B, b, dt: float, beta: float, gamma: float) -> StepOperators:
-    """Precompute the constant operators of a step (B (n, 2) bit rows, b (n,) top row)."""
+def family_blocks(matrix: np.ndarray, idx: tuple) -> tuple:
+    """Diagonal blocks of a reduced matrix for the coordinate groups ``idx`` (axial, torsional,
+    lateral y, lateral z). The straight-string linear operators couple no two families, so
+    these are its only non-zero entries; ValueError if that is not so."""
+    mask = np.zeros(matrix.shape, dtype=bool)
+    for ix in idx:
+        mask[np.ix_(ix, ix)] = True
+    if np.any(matrix[~mask] != 0.0):
+        raise ValueError('reduced matrix couples two mode families: block products do not apply')
+    return tuple(np.ascontiguousarray(matrix[np.ix_(ix, ix)]) for ix in idx)
+
+
+@njit(cache=True)
+def block_matvec(blocks, idx, x):
+    """Product of a block-diagonal matrix (``family_blocks``) with x."""
+    out = np.empty(x.size)
+    for k in range(len(idx)):
+        ix = idx[k]
+        if ix.size:
+            out[ix] = blocks[k] @ x[ix]
+    return out
+
+
+def step_operators(
+    Mr, Cr, Kr, B, b, dt: float, beta: float, gamma: float, idx: tuple
+) -> StepOperators:
+    """Precompute the constant operators of a step (B (n, 2) bit rows, b (n,) top row, ``idx``
+    the coordinate groups by family)."""
     a0 = 1.0 / (beta * dt * dt)
     a1 = gamma / (beta * dt)
     S = Kr + a0 * Mr + a1 * Cr
@@ -64,7 +91,14 @@ def step_operators(Mr, Cr, Kr, B, b, dt: float, beta: float, gamma: float) -> St
     Wb = np.ascontiguousarray(a1 * (B.T @ PB))
     coef = np.array([a0, a1, beta, gamma, 1.0 / bs])
     return StepOperators(
-        dt, coef, P, np.ascontiguousarray(s / bs), PB, Wb, np.ascontiguousarray(r_top)
+        dt,
+        coef,
+        P,
+        family_blocks(P, idx),
+        np.ascontiguousarray(s / bs),
+        PB,
+        Wb,
+        np.ascontiguousarray(r_top),
     )
 
 
@@ -99,12 +133,13 @@ def run_steps(
     a,
     st,
     touching,
-    Mr,
-    Cr,
+    Mr_b,
+    Cr_b,
+    idx,
     B,
     b,
     coef,
-    P,
+    P_b,
     c,
     PB,
     Wb,
@@ -132,7 +167,8 @@ def run_steps(
         new_speed = speed + min(max(st[3] - speed, -amax), amax)
         theta = st[1] + 0.5 * dt * (speed + new_speed)
         hist_v = (1.0 - gamma / beta) * v + dt * (1.0 - gamma / (2.0 * beta)) * a
-        hist = Mr @ (a0 * q + v / (beta * dt) + (0.5 / beta - 1.0) * a) + Cr @ (a1 * q - hist_v)
+        hist = block_matvec(Mr_b, idx, a0 * q + v / (beta * dt) + (0.5 / beta - 1.0) * a)
+        hist += block_matvec(Cr_b, idx, a1 * q - hist_v)
         x_hist = bt @ hist_v
         bq_n = bt @ q
         qk = q + dt * v + 0.5 * dt * dt * a
@@ -150,7 +186,7 @@ def run_steps(
             ak = a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
             f = modal_forces(qk, vk, ak, *fargs, tmp_touch)
             rhs = hist + f
-            q0 = P @ rhs + c * theta
+            q0 = block_matvec(P_b, idx, rhs) + c * theta
             bq0 = bt @ q0
             x0 = a1 * (bq0 - bq_n) + x_hist
             ok, fu, ftq, wob, tob, onb, wg, wbg = _bit_forces(

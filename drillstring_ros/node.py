@@ -61,7 +61,7 @@ from drillstring_ros.node_params import (
 )
 from drillstring_ros.pacing import Pacer
 from drillstring_ros.recorders import schemas
-from drillstring_ros.runs import RunSummary, format_summary, run_info
+from drillstring_ros.runs import RunSummary, format_summary, run_info, single_thread_blas
 from drillstring_ros.sample import Sample
 from drillstring_ros.simulator import Simulator, SolverError
 
@@ -127,6 +127,7 @@ class RunStats:
     steps: int = 0  # control periods computed
     run_sim: float = 0.0  # s of simulated time while paced (warm-up excluded)
     run_wall: float = 0.0  # s of wall time spent on it
+    run_cpu: float = 0.0  # s of CPU time of the stepping thread spent on it
     cost_sum: float = 0.0  # s of wall time in Simulator.step
     cost_max: float = 0.0
     iterations_sum: int = 0
@@ -510,6 +511,7 @@ class SimNode(Node):
                 pacer.anchor(self._stats.node_time, values['real_time_factor'])
             k += 1
             wall0 = time.monotonic()
+            cpu0 = time.thread_time()
             try:
                 sample = self._sim.step(base + k * period, setpoint)
             except ValueError as exc:
@@ -542,6 +544,7 @@ class SimNode(Node):
                 self._stats.overruns = pacer.overruns
                 self._stats.run_sim += period
                 self._stats.run_wall += time.monotonic() - wall0
+                self._stats.run_cpu += time.thread_time() - cpu0
 
     def _reset(self, request: dict, values: dict) -> Sample:
         """A new initial state; a new simulator when the configuration changed."""
@@ -647,6 +650,10 @@ class SimNode(Node):
         lines = [f'{NODE_NAME} summary: {s.node_time:.3f} s simulated']
         if self._summary.n:
             lines.append(format_summary(result))
+        if s.run_cpu > 0.0:
+            lines.append(
+                f'simulated s per CPU s of the stepping thread: {s.run_sim / s.run_cpu:.2f}'
+            )
         lines.append(f'real_time_factor asked: {self._values["real_time_factor"]:g}')
         lines.append(f'commands: {s.accepted} accepted, {s.rejected} rejected')
         for kind, where, sink in self._sinks:
@@ -661,6 +668,7 @@ class SimNode(Node):
 
 def run(argv: list[str] | None = None) -> int:
     """Run the node until shut down or ``duration``; returns the process exit code."""
+    single_thread_blas()
     stop = threading.Event()
 
     def on_signal(signum, frame):

@@ -20,6 +20,15 @@ from drillstring_ros.sample import Sample
 from drillstring_ros.simulator import Simulator
 
 
+def single_thread_blas() -> None:
+    """One BLAS thread for this process: the model's products (at most 167 x 167) gain nothing
+    from threads, and idle BLAS threads competing with the node's executor threads cost up to a
+    third of the speed on a 2-core machine (measured: real-time factor 14.5 -> 21)."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(limits=1, user_api='blas')
+
+
 def run_info(sim: Simulator, publish_rate: float, lateral_rate: float) -> RunInfo:
     """What the recorders need to know about a simulator's run."""
     cfg = sim.config

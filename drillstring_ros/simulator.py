@@ -12,7 +12,13 @@ from drillstring_ros.bitrock import BitLaw, consistent_rop, mean_wob, random_for
 from drillstring_ros.config import Config
 from drillstring_ros.forces import TX, NonlinearForces, U
 from drillstring_ros.germ import germ_for
-from drillstring_ros.integrator import N_STATE, StepOperators, run_steps, step_operators
+from drillstring_ros.integrator import (
+    N_STATE,
+    StepOperators,
+    family_blocks,
+    run_steps,
+    step_operators,
+)
 from drillstring_ros.modal import modal_analysis
 from drillstring_ros.sample import Sample
 
@@ -63,6 +69,9 @@ class Simulator:
         b = self.basis
         self._Mr = np.ascontiguousarray(b.Mr)
         self._Cr = np.ascontiguousarray(b.Cr)
+        self._idx = self.forces.fam[:4]  # coordinates of each family
+        self._Mr_b = family_blocks(self._Mr, self._idx)
+        self._Cr_b = family_blocks(self._Cr, self._idx)
         self._Kr = np.ascontiguousarray(b.Kr)
         op = config.operation
         ig = config.integrator
@@ -93,6 +102,7 @@ class Simulator:
                 dt,
                 ig.newmark_beta,
                 ig.newmark_gamma,
+                self._idx,
             )
             self._ops[dt] = ops
         return ops
@@ -229,8 +239,9 @@ class Simulator:
                 self._a,
                 self._st,
                 self._touching,
-                self._Mr,
-                self._Cr,
+                self._Mr_b,
+                self._Cr_b,
+                self._idx,
                 self._B,
                 self._b,
                 *self._operators(dt).args(),

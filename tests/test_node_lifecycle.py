@@ -48,33 +48,41 @@ def test_signal_shuts_down_cleanly_within_two_seconds(
     assert summary.statistics.message_end_time == pytest.approx(simulated * 1e9, abs=2e7)
 
 
-def offline_rtf(duration: float) -> float:
-    """Real-time factor of the simulator alone, as ``drillstring simulate`` runs it."""
-    from drillstring_ros.runs import run_offline
+def offline_speed(duration: float) -> tuple[float, float]:
+    """Simulated s per wall s and per CPU s of the simulator alone, as ``drillstring simulate``
+    runs it (the same loop as the node's stepping thread, without ROS)."""
+    from drillstring_ros.runs import run_offline, single_thread_blas
     from drillstring_ros.simulator import Simulator
 
+    single_thread_blas()  # as the node does
     sim = Simulator(CFG)
     sim.step(0.01)  # JIT compilation and caches, also left out by the node
-    return run_offline(sim, duration)['real_time_factor']
+    cpu = time.thread_time()
+    rtf = run_offline(sim, duration)['real_time_factor']
+    return rtf, duration / (time.thread_time() - cpu)
 
 
 def test_free_running_speed_close_to_the_offline_simulator(ros_env, installed_package):
-    """Interleaved pairs (node run, offline run): the machine is shared and its speed drifts,
-    so each pair is compared under the same conditions and the median ratio is asserted."""
-    duration = 20.0  # s: at 20-30x real time a shorter run is mostly start-up noise
-    offline, node = [], []
-    for _ in range(7):
-        offline.append(offline_rtf(duration))
+    """Interleaved pairs (node run, offline run). The wall-clock figures of this shared virtual
+    machine drift by +-15 % between identical runs (host steal), so the assert is on CPU time
+    of the stepping thread (simulated s per CPU s, the node's own figure), median of the pairs;
+    the wall-clock real-time factors are printed beside it."""
+    duration = 40.0  # s: at 20-30x real time a shorter run is mostly start-up noise
+    rows = []
+    for _ in range(5):
+        rtf, per_cpu = offline_speed(duration)
         sim = SimProcess(
             sim_command(installed_package), ros_env, f'duration:={duration}', 'real_time_factor:=0'
         )
         code, out, err = sim.finish(timeout=300.0)
         assert code == 0, err
-        node.append(float(out.split('real-time factor')[1].split()[0]))
-    ratios = sorted(n / o for n, o in zip(node, offline, strict=True))
-    ratio = ratios[len(ratios) // 2]
-    print(f'real-time factor: node {node}, offline {offline}: median ratio {ratio:.3f}')
-    assert ratio >= 0.8
+        node_rtf = float(out.split('real-time factor')[1].split()[0])
+        node_cpu = float(out.split('per CPU s of the stepping thread:')[1].split()[0])
+        rows.append((node_rtf / rtf, node_cpu / per_cpu))
+    wall = sorted(r[0] for r in rows)[len(rows) // 2]
+    cpu = sorted(r[1] for r in rows)[len(rows) // 2]
+    print(f'node / offline speed, median of {len(rows)} pairs: wall {wall:.3f}, CPU {cpu:.3f}')
+    assert cpu >= 0.8
 
 
 def test_real_time_factor_one_held_over_thirty_seconds(ros_env, installed_package):

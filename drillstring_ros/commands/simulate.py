@@ -45,8 +45,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run and print the summary; exit code 0, 2 on bad input, 3 on a solver failure."""
-    from drillstring_ros.runs import format_summary, run_offline
+    from drillstring_ros.runs import format_summary, run_offline, single_thread_blas
     from drillstring_ros.simulator import Simulator, SolverError
+
+    single_thread_blas()
 
     overrides: dict = {}
     if args.delta is not None:

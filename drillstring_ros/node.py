@@ -128,6 +128,7 @@ class RunStats:
     run_sim: float = 0.0  # s of simulated time while paced (warm-up excluded)
     run_wall: float = 0.0  # s of wall time spent on it
     run_cpu: float = 0.0  # s of CPU time of the stepping thread spent on it
+    run_step_cpu: float = 0.0  # of which in Simulator.step
     cost_sum: float = 0.0  # s of wall time in Simulator.step
     cost_max: float = 0.0
     iterations_sum: int = 0
@@ -520,6 +521,7 @@ class SimNode(Node):
                 self._warn('setpoint', f'setpoint {setpoint!r} refused by the simulator: {exc}')
                 sample = self._sim.step(base + k * period)
             cost = time.monotonic() - wall0
+            step_cpu = time.thread_time() - cpu0
             next_lateral = self._emit(sample, offset, values, next_lateral)
             self._account(sample, cost)
             node_time = offset + sample.time
@@ -545,6 +547,7 @@ class SimNode(Node):
                 self._stats.run_sim += period
                 self._stats.run_wall += time.monotonic() - wall0
                 self._stats.run_cpu += time.thread_time() - cpu0
+                self._stats.run_step_cpu += step_cpu
 
     def _reset(self, request: dict, values: dict) -> Sample:
         """A new initial state; a new simulator when the configuration changed."""
@@ -652,7 +655,8 @@ class SimNode(Node):
             lines.append(format_summary(result))
         if s.run_cpu > 0.0:
             lines.append(
-                f'simulated s per CPU s of the stepping thread: {s.run_sim / s.run_cpu:.2f}'
+                f'simulated s per CPU s of the stepping thread: {s.run_sim / s.run_cpu:.2f}, '
+                f'{100.0 * s.run_step_cpu / s.run_cpu:.1f} % of it in the simulator'
             )
         lines.append(f'real_time_factor asked: {self._values["real_time_factor"]:g}')
         lines.append(f'commands: {s.accepted} accepted, {s.rejected} rejected')

@@ -84,8 +84,14 @@ class RunSummary:
         self._off += not s.on_bottom
         self._contact += bool(np.any(s.contact))
 
-    def result(self, wall_time: float | None = None, sim_time: float | None = None) -> dict:
-        """Summary figures; the real-time factor when wall and simulated times are given."""
+    def result(
+        self,
+        wall_time: float | None = None,
+        sim_time: float | None = None,
+        cpu_time: float | None = None,
+    ) -> dict:
+        """Summary figures; the real-time factor when wall and simulated times are given, and
+        simulated s per CPU s of the stepping thread when its CPU time is given."""
         n = max(self.n, 1)
         mean_w = self._w / n
         out = {
@@ -106,6 +112,9 @@ class RunSummary:
         if wall_time and sim_time is not None:
             out['wall_time'] = wall_time
             out['real_time_factor'] = sim_time / wall_time
+        if cpu_time and sim_time is not None:
+            out['cpu_time'] = cpu_time
+            out['sim_per_cpu_second'] = sim_time / cpu_time
         return out
 
 
@@ -149,6 +158,7 @@ def run_offline(
     start_time = sim.time
     n = round(duration * publish_rate)
     wall = time.perf_counter()
+    cpu = time.thread_time()
     try:
         for k in range(n + 1):
             s = sim.sample() if k == 0 else sim.step(start_time + k * period)
@@ -157,6 +167,7 @@ def run_offline(
                 sink.write(s, k % every == 0)
     finally:
         wall = time.perf_counter() - wall
+        cpu = time.thread_time() - cpu
         for sink in sinks:
             sink.close()
-    return summary.result(wall, sim.time - start_time)
+    return summary.result(wall, sim.time - start_time, cpu)

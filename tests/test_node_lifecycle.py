@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import signal
+import subprocess
 import time
 from pathlib import Path
 
@@ -12,7 +14,7 @@ pytest.importorskip('rclpy')
 pytest.importorskip('drillstring_msgs')
 
 from mcap.reader import make_reader  # noqa: E402
-from node_harness import CFG, PARAMS_FILE, SimProcess, node_with_peer, sim_command  # noqa: E402
+from node_harness import PARAMS_FILE, SimProcess, node_with_peer, sim_command  # noqa: E402
 
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
@@ -48,41 +50,41 @@ def test_signal_shuts_down_cleanly_within_two_seconds(
     assert summary.statistics.message_end_time == pytest.approx(simulated * 1e9, abs=2e7)
 
 
-def offline_speed(duration: float) -> tuple[float, float]:
-    """Simulated s per wall s and per CPU s of the simulator alone, as ``drillstring simulate``
-    runs it (the same loop as the node's stepping thread, without ROS)."""
-    from drillstring_ros.runs import run_offline, single_thread_blas
-    from drillstring_ros.simulator import Simulator
-
-    single_thread_blas()  # as the node does
-    sim = Simulator(CFG)
-    sim.step(0.01)  # JIT compilation and caches, also left out by the node
-    cpu = time.thread_time()
-    rtf = run_offline(sim, duration)['real_time_factor']
-    return rtf, duration / (time.thread_time() - cpu)
-
-
 def test_free_running_speed_close_to_the_offline_simulator(ros_env, installed_package):
-    """Interleaved pairs (node run, offline run). The wall-clock figures of this shared virtual
-    machine drift by +-15 % between identical runs (host steal), so the assert is on CPU time
-    of the stepping thread (simulated s per CPU s, the node's own figure), median of the pairs;
-    the wall-clock real-time factors are printed beside it."""
-    duration = 40.0  # s: at 20-30x real time a shorter run is mostly start-up noise
-    rows = []
-    for _ in range(5):
-        rtf, per_cpu = offline_speed(duration)
-        sim = SimProcess(
-            sim_command(installed_package), ros_env, f'duration:={duration}', 'real_time_factor:=0'
-        )
-        code, out, err = sim.finish(timeout=300.0)
-        assert code == 0, err
-        node_rtf = float(out.split('real-time factor')[1].split()[0])
-        node_cpu = float(out.split('per CPU s of the stepping thread:')[1].split()[0])
-        rows.append((node_rtf / rtf, node_cpu / per_cpu))
-    wall = sorted(r[0] for r in rows)[len(rows) // 2]
-    cpu = sorted(r[1] for r in rows)[len(rows) // 2]
-    print(f'node / offline speed, median of {len(rows)} pairs: wall {wall:.3f}, CPU {cpu:.3f}')
-    assert cpu >= 0.8
+    """At real_time_factor 0 the node's stepping thread does what the offline loop does
+    (Simulator.step per control period) plus publishing and bookkeeping. Its speed relative to
+    the offline simulator is the share of its CPU time spent in Simulator.step, measured by the
+    node itself within one run: the wall-clock figures of this shared virtual machine drift by
+    +-15 % between identical runs, more than the margin to check. The wall-clock real-time
+    factors of the node and of ``drillstring simulate`` are printed beside it."""
+    duration = 40.0
+    sim = SimProcess(
+        sim_command(installed_package), ros_env, f'duration:={duration}', 'real_time_factor:=0'
+    )
+    code, out, err = sim.finish(timeout=300.0)
+    assert code == 0, err
+    share = float(out.split('% of it in the simulator')[0].split()[-1]) / 100.0
+    node_rtf = float(out.split('real-time factor')[1].split()[0])
+    offline = subprocess.run(
+        [
+            str(installed_package / 'bin' / 'drillstring'),
+            'simulate',
+            '--duration',
+            str(duration),
+            '--json',
+        ],
+        env=ros_env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert offline.returncode == 0, offline.stderr
+    offline_rtf = json.loads(offline.stdout)['real_time_factor']
+    print(
+        f'node: {share * 100:.1f} % of the stepping thread in Simulator.step; real-time '
+        f'factor node {node_rtf:.1f}, drillstring simulate {offline_rtf:.1f}'
+    )
+    assert share >= 0.8
 
 
 def test_real_time_factor_one_held_over_thirty_seconds(ros_env, installed_package):

@@ -10,6 +10,7 @@ model. See docs/node.md.
 
 from __future__ import annotations
 
+import array
 import collections
 import dataclasses
 import math
@@ -21,6 +22,7 @@ import time
 from pathlib import Path
 from typing import Any, NoReturn
 
+import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -79,6 +81,11 @@ def reliable(depth: int) -> QoSProfile:
         durability=DurabilityPolicy.VOLATILE,
         history=HistoryPolicy.KEEP_LAST,
     )
+
+
+def doubles(values: np.ndarray) -> array.array:
+    """A float64[] message field from an array: array.array skips the per-element checks."""
+    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
 
 
 def stamp(t: float) -> Time:
@@ -601,11 +608,11 @@ class SimNode(Node):
         lateral = rate > 0.0 and t >= next_lateral - 0.25 / values['publish_rate']
         if lateral:
             lat = LateralDisplacement(
-                x=self._sim.node_positions.tolist(),
-                y=sample.lateral_y.tolist(),
-                z=sample.lateral_z.tolist(),
-                radial=sample.radial.tolist(),
-                contact=[bool(c) for c in sample.contact],
+                x=doubles(self._sim.node_positions),
+                y=doubles(sample.lateral_y),
+                z=doubles(sample.lateral_z),
+                radial=doubles(sample.radial),
+                contact=sample.contact.tolist(),
             )
             lat.header.stamp, lat.header.frame_id = header_stamp, schemas.FRAME_STRING
             self._pub_lat.publish(lat)

@@ -39,8 +39,7 @@ class StepOperators:
 
     dt: float
     coef: np.ndarray  # (a0, a1, beta, gamma, inv_bs)
-    P: np.ndarray  # (n, n) constrained solution operator
-    P_blocks: tuple  # its diagonal blocks by family (the only non-zero ones)
+    P_blocks: tuple  # constrained solution operator P, its diagonal blocks by family
     c: np.ndarray  # (n,) response to the imposed top rotation
     PB: np.ndarray  # (n, 2) response to unit bit forces
     Wb: np.ndarray  # (2, 2) bit velocity compliance
@@ -93,7 +92,6 @@ def step_operators(
     return StepOperators(
         dt,
         coef,
-        P,
         family_blocks(P, idx),
         np.ascontiguousarray(s / bs),
         PB,

@@ -46,6 +46,17 @@ class SolverStats:
         return self.iterations / self.steps if self.steps else 0.0
 
 
+def _bordered_solve(a: np.ndarray, b: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, float]:
+    """Solve a x + b mu = rhs with b . x = 0 (the held top rotation); returns (x, mu)."""
+    n = len(rhs)
+    aug = np.zeros((n + 1, n + 1))
+    aug[:n, :n] = a
+    aug[:n, n] = b
+    aug[n, :n] = b
+    sol = np.linalg.solve(aug, np.append(rhs, 0.0))
+    return sol[:n], float(sol[n])
+
+
 class Simulator:
     """Reduced nonlinear drill-string model advanced in fixed steps of ``integrator.dt``."""
 
@@ -124,31 +135,25 @@ class Simulator:
         if len(lateral_y) and op.initial_lateral_deflection > 0.0:
             k = lateral_y[np.argmin(basis.omega[lateral_y])]
             q[k] = op.initial_lateral_deflection / np.max(np.abs(phi[1::6, k]))
+        on_rock = self.config.physics.bit_rock
         wob_m0 = mean_wob(rop0, omega0, p) if omega0 != 0.0 else op.initial_wob
-        tob0 = float(random_forces(wob_m0, rop0, omega0, p, self.law.germ)[1])
-        if not self.config.physics.bit_rock:
-            tob0 = 0.0
+        tob0 = float(random_forces(wob_m0, rop0, omega0, p, self.law.germ)[1]) if on_rock else 0.0
         if op.initial_twist:
             q += self._static_twist(v, tob0)
         f, touching = self.forces.evaluate(q, v, np.zeros_like(q))
         # Bit force at t = 0: on bottom the law balances the static reaction (F_u = 0); with
         # the bit-rock law off, only the static compensation f_c acts (as in every step).
-        f_u = 0.0 if self.config.physics.bit_rock else op.initial_wob
+        f_u = 0.0 if on_rock else op.initial_wob
         rhs = f + self._B @ np.array([f_u, -tob0]) - self._Cr @ v - self._Kr @ q
-        n = len(q)
-        aug = np.zeros((n + 1, n + 1))
-        aug[:n, :n] = self._Mr
-        aug[:n, n] = self._b
-        aug[n, :n] = self._b
-        sol = np.linalg.solve(aug, np.append(rhs, 0.0))
-        self._q, self._v, self._a = q, v, np.ascontiguousarray(sol[:n])
+        acc, mu = _bordered_solve(self._Mr, self._b, rhs)
+        self._q, self._v, self._a = q, v, np.ascontiguousarray(acc)
         self._touching = touching
         hole = float((self._B.T @ q)[0])
         self._hole0 = hole
         st = np.zeros(N_STATE)
         st[1] = float(self._b @ q)
         st[2] = st[3] = omega0
-        if self.config.physics.bit_rock:
+        if on_rock:
             st[4] = 1.0
             st[5] = hole
         else:
@@ -157,7 +162,7 @@ class Simulator:
         st[7] = wob_m0
         st[8] = op.initial_wob
         st[9] = tob0
-        st[10] = st[15] = -float(sol[n])  # M a + b mu = rhs: the top torque is -mu
+        st[10] = st[15] = -mu  # M a + b mu = rhs: the top torque is -mu
         self._st = st
         self._halvings = 0
         self._wall = 0.0
@@ -165,14 +170,9 @@ class Simulator:
     def _static_twist(self, v: np.ndarray, tob: float) -> np.ndarray:
         """Torsional coordinates of the twist that carries ``tob`` (N m) to the held top."""
         it = np.flatnonzero(self.basis.family == 'torsional')
-        n = it.size
-        aug = np.zeros((n + 1, n + 1))
-        aug[:n, :n] = self._Kr[np.ix_(it, it)]
-        aug[:n, n] = self._b[it]
-        aug[n, :n] = self._b[it]
         load = -self._B[it, 1] * tob - (self._Cr @ v)[it]
         twist = np.zeros(len(v))
-        twist[it] = np.linalg.solve(aug, np.append(load, 0.0))[:n]
+        twist[it] = _bordered_solve(self._Kr[np.ix_(it, it)], self._b[it], load)[0]
         return twist
 
     @property

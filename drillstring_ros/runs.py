@@ -60,7 +60,6 @@ class RunSummary:
         self._stall = 0
         self._off = 0
         self._contact = 0
-        self._top = 0.0
         self.first_time = math.nan
         self.last_time = math.nan
         self.depth = 0.0
@@ -77,7 +76,6 @@ class RunSummary:
         self._rop += s.rop
         self._wob += s.wob
         self._w += s.bit_speed
-        self._top += s.top_speed
         self._w_min = min(self._w_min, s.bit_speed)
         self._w_max = max(self._w_max, s.bit_speed)
         self._stall += s.bit_speed < 0.1 * s.top_speed

@@ -198,16 +198,27 @@ class RegimeRuns:
     def determined(self) -> set[str]:
         """Metrics the reference fixes to their tolerance: a floor within tolerance, for the
         spectrum peak a window shift of one period that moves it within tolerance too, and an
-        error within tolerance at the finest candidate dt (a metric that half the reference
-        step already moves beyond its tolerance does not converge with dt)."""
+        error at the finest candidate dt that converges: within tolerance (a metric that half
+        the reference step already moves beyond its tolerance does not converge with dt), and
+        either within a tenth of it or no larger than at the next candidate (a second-order
+        error that would reach the tolerance at the largest candidates is a few hundredths of
+        it at twice the reference step, and shrinks as the step does)."""
         floor = self.floor()
         keys = {m.key for m in METRICS if floor[m.key] <= m.tolerance}
         peak = next(m for m in METRICS if m.key == 'spectrum_peak')
         if self.reference['peak_spread'] > peak.tolerance:
             keys.discard(peak.key)
-        if self.runs:
-            finest = self.errors(min(self.runs))
+        steps = sorted(self.runs)
+        if steps:
+            finest = self.errors(steps[0])
             keys -= {m.key for m in METRICS if finest[m.key] > m.tolerance}
+        if len(steps) > 1:
+            finest, next_ = self.errors(steps[0]), self.errors(steps[1])
+            keys -= {
+                m.key
+                for m in METRICS
+                if finest[m.key] > m.tolerance / 10.0 and finest[m.key] > next_[m.key]
+            }
         return keys
 
     def errors(self, dt: float) -> dict[str, float]:
@@ -293,8 +304,9 @@ def markdown(study: dict[str, RegimeRuns], reference_dt: float = REFERENCE_DT) -
         'Errors against the reference (relative in %; contact and off bottom: difference in '
         'percentage points). Row "floor": the reference from an initial state changed by '
         f'{PERTURBATION:g}; a metric whose floor exceeds its tolerance (or whose peak spread '
-        'does, or whose error at the finest dt does) is not fixed by the reference: its errors '
-        'are in parentheses and do not count. '
+        'does, or whose error at the finest dt does, or whose error at the finest dt exceeds a '
+        'tenth of its tolerance and the error at the next dt: it does not converge with dt) is '
+        'not fixed by the reference: its errors are in parentheses and do not count. '
         'Bold: out of tolerance.',
         '',
         f'| regime | dt (ms) | {head} | pass |',

@@ -77,3 +77,14 @@ def test_choice_counts_only_metrics_the_reference_fixes():
     assert 'contact_fraction' not in chaotic.determined()
     assert chaotic.passes(0.002) and not steady.passes(0.002)
     assert largest_passing({'a': steady, 'b': chaotic}) == 0.001
+    # Severity 0.7 % off at the finest step, 0.15 % at the next: it does not converge with dt.
+    erratic = RegimeRuns(REGIMES[2], result(), result())
+    erratic.runs = {
+        0.0005: result(stick_slip_severity=1.007),
+        0.001: result(stick_slip_severity=1.0015),
+        0.0025: result(stick_slip_severity=1.011),
+    }
+    assert 'stick_slip_severity' not in erratic.determined() and erratic.passes(0.0025)
+    # The same errors shrinking with the step: counted, and 2.5 ms fails on them.
+    erratic.runs[0.0005] = result(stick_slip_severity=1.0007)
+    assert 'stick_slip_severity' in erratic.determined() and not erratic.passes(0.0025)

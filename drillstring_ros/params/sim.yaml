@@ -2,8 +2,9 @@
 # Values are the defaults. dt, delta, seed, initial_top_speed, max_top_speed and
 # max_top_accel override the configuration file (config_file, '' = the package defaults,
 # the paper's case); remove them from a copy of this file to keep the file's values.
-# See docs/node.md for the meaning, unit and range of each parameter.
-drillstring_sim:
+# See docs/node.md for the meaning, unit and range of each parameter. The key /**/drillstring_sim
+# applies the file to the node in any namespace (-r __ns:=/rig1); key it /** for a renamed node.
+/**/drillstring_sim:
   ros__parameters:
     config_file: ''           # read-only
     duration: 0.0             # s of simulated time, 0 = until shut down

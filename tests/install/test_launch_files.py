@@ -112,7 +112,7 @@ def test_the_sim_node_gets_the_recording_parameters_with_the_table_defaults_and_
         assert type(value)(default) == value, parameter
     (sim,) = calls(tree('sim.launch.py'), 'Node')
     assert keyword(sim, 'executable') == 'sim'
-    assert keyword(sim, 'name') == SIM_NODE
+    assert SIM_NODE == f'/**/{keyword(sim, "name")}'  # the file applies in any namespace
 
 
 def test_the_default_params_file_is_the_installed_parameter_table() -> None:

@@ -6,13 +6,14 @@ from __future__ import annotations
 import signal
 
 import pytest
+import yaml
 
 pytest.importorskip('rclpy')
 pytest.importorskip('drillstring_msgs')
 
 from mcap.reader import make_reader  # noqa: E402
 from mcap_ros2.decoder import DecoderFactory  # noqa: E402
-from node_harness import Peer, SimProcess, sim_command  # noqa: E402
+from node_harness import PARAMS_FILE, Peer, SimProcess, sim_command  # noqa: E402
 
 RIGS = (('/rig1', 'sim_a'), ('/rig2', 'sim_b'))
 NODE_TOPICS = ('bit/state', 'top_drive/state', 'top_drive/speed_cmd', 'drillstring/lateral')
@@ -85,3 +86,39 @@ def test_two_namespaced_rigs_have_their_own_topics_services_diagnostics_and_reco
         assert not any(t.startswith('/bit') or t.startswith('/top_drive') for t in topics)
         assert {hardware for _, hardware in statuses} == {label}
         assert all(status.startswith(label) for status, _ in statuses)
+
+
+def test_the_shipped_params_file_applies_to_the_node_in_a_namespace(
+    tmp_path, ros_env, installed_package
+):
+    data = yaml.safe_load(PARAMS_FILE.read_text())
+    ((key, section),) = data.items()
+    path = tmp_path / 'run.mcap'
+    changed = {
+        'duration': 0.3,
+        'real_time_factor': 0.0,
+        'publish_rate': 50.0,
+        'seed': 7,
+        'mcap_path': str(path),
+    }
+    section['ros__parameters'].update(changed)
+    params = tmp_path / 'sim.yaml'
+    params.write_text(yaml.safe_dump({key: section}, sort_keys=False))
+    sim = SimProcess(
+        sim_command(installed_package), ros_env, params_file=params, remaps=('__ns:=/rig1',)
+    )
+    try:
+        code, out, err = sim.finish(timeout=120.0)
+    finally:
+        sim.kill()
+    assert code == 0, err
+    assert '/rig1/drillstring_sim summary: 0.300 s simulated' in out
+    assert 'real_time_factor asked: 0\n' in out
+    with path.open('rb') as f:
+        reader = make_reader(f)
+        metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}['drillstring']
+        counts = reader.get_summary().statistics.channel_message_counts
+        channels = reader.get_summary().channels
+    assert (metadata['seed'], metadata['publish_rate']) == ('7', '50.0')
+    bits = {channels[c].topic: n for c, n in counts.items()}['/rig1/bit/state']
+    assert bits == 0.3 * 50 + 1  # the start and every period at 50 Hz

@@ -21,6 +21,8 @@ from drillstring_ros.settings import (
 )
 
 PARAMS_FILE = Path(__file__).resolve().parents[2] / 'drillstring_ros' / 'params' / 'sim.yaml'
+# The node's section in any namespace, as rcl matches it.
+PARAMS_KEY = '/**/drillstring_sim'
 
 
 def defaults() -> dict:
@@ -31,7 +33,8 @@ def defaults() -> dict:
 
 def test_params_file_lists_every_parameter_with_its_default():
     data = yaml.safe_load(PARAMS_FILE.read_text())
-    params = data['drillstring_sim']['ros__parameters']
+    assert list(data) == [PARAMS_KEY]
+    params = data[PARAMS_KEY]['ros__parameters']
     assert set(params) == {s.name for s in SPECS}
     for name, value in defaults().items():
         assert coerce(BY_NAME[name], params[name]) == value, name

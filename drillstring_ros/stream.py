@@ -4,7 +4,7 @@
 - ``RunInfo``: what a recording needs to know before the first sample.
 - ``Sink``: the protocol of a consumer of the stream: ``start(info)``, then
   ``write(sample, lateral)``, ``command(stamp, speed, accepted[, header])``,
-  ``wob_command(stamp, wob, accepted)``, ``metrics(stamp, values)`` and
+  ``wob_command(stamp, wob, accepted[, header])``, ``metrics(stamp, values)`` and
   ``diagnostics(stamp, values)`` in any interleaving, and ``close()`` (idempotent). After
   ``start`` a sink never raises on I/O failure: it records the reason in ``error``, stops
   writing and keeps what it already wrote.
@@ -58,6 +58,9 @@ class RunInfo:
     a topic's canonical name (``/bit/state``) to the name it is published under (``/rig1/bit/
     state`` in a namespace; absent: the canonical name), ``node_name`` is the publisher's fully
     qualified name and ``stamp_origin`` (ns) is added to simulation time in every stamp.
+    ``buckling_wob`` (N) is the helical buckling load that bounds a WOB command.
+    ``unpublished`` holds the canonical names of topics the publisher does not have (a node
+    without ``tf2_msgs`` has no ``/tf_static``): they are not recorded.
     """
 
     config: dict
@@ -73,6 +76,8 @@ class RunInfo:
     topic_names: dict[str, str] = field(default_factory=dict)
     node_name: str = '/drillstring_sim'
     stamp_origin: int = 0
+    buckling_wob: float = math.inf
+    unpublished: tuple[str, ...] = ()
 
 
 @runtime_checkable
@@ -89,7 +94,9 @@ class Sink(Protocol):
         self, stamp: float, speed: float, accepted: bool, header: Header | None = None
     ) -> None: ...
 
-    def wob_command(self, stamp: float, wob: float, accepted: bool) -> None: ...
+    def wob_command(
+        self, stamp: float, wob: float, accepted: bool, header: Header | None = None
+    ) -> None: ...
 
     def metrics(self, stamp: float, values: dict[str, float]) -> None: ...
 
@@ -148,11 +155,19 @@ def command_accepted(speed: float, max_top_speed: float) -> bool:
 
 @dataclass(frozen=True)
 class WobCommand:
-    """A weight-on-bit command (N) received at simulation time ``stamp`` (s)."""
+    """A weight-on-bit command (N) received at simulation time ``stamp`` (s), with the sender's
+    ``header`` when it came from the graph."""
 
     stamp: float
     wob: float
     accepted: bool
+    header: Header | None = None
+
+
+def wob_accepted(wob: float, max_wob: float, buckling_wob: float) -> bool:
+    """Whether a WOB setpoint (N) is taken: finite, within [0, max_wob] and below the helical
+    buckling load ``buckling_wob`` (N)."""
+    return math.isfinite(wob) and 0.0 <= wob <= max_wob and wob < buckling_wob
 
 
 # The fields of drillstring_msgs/msg/StickSlipMetrics after the header.
@@ -198,7 +213,8 @@ def play(sinks: list, events: Iterable[Event]) -> int:
                 extra = () if event.header is None else (event.header,)
                 sink.command(event.stamp, event.speed, event.accepted, *extra)
             elif isinstance(event, WobCommand):
-                sink.wob_command(event.stamp, event.wob, event.accepted)
+                extra = () if event.header is None else (event.header,)
+                sink.wob_command(event.stamp, event.wob, event.accepted, *extra)
             elif isinstance(event, Metrics):
                 sink.metrics(event.stamp, event.values)
             else:

@@ -16,6 +16,7 @@ from drillstring_ros.stream import (
     Command,
     Diagnostics,
     Event,
+    Header,
     Metrics,
     Published,
     RunInfo,
@@ -27,6 +28,7 @@ LENGTH = 1600.0  # m, drill pipe + collars
 BOREHOLE_RADIUS = 0.15  # m
 COLLAR_RADIUS = 0.1143  # m
 TOP_SPEED = 5.215  # rad/s
+SENT_WOB = Header(42, 7, 'driller')  # the header of the received WOB command
 
 
 def run_info(
@@ -95,7 +97,7 @@ def stream(info: RunInfo, duration: float) -> Iterator[Event]:
             setpoint = 1.2 * TOP_SPEED
             yield Command(t, setpoint, True)
             yield Command(t, float('nan'), False)
-            yield WobCommand(t, 1.5e5, True)
+            yield WobCommand(t, 1.5e5, True, SENT_WOB)
             yield WobCommand(t, -1.0, False)
         yield Published(sample_at(t, info, setpoint), k % every == 0)
         if k % int(round(info.publish_rate)) == 0:

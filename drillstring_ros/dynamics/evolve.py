@@ -128,6 +128,7 @@ def run_info(sim: Simulator, publish_rate: float, lateral_rate: float) -> RunInf
         borehole_radius=cfg.geometry.borehole_diameter / 2.0,
         publish_rate=float(publish_rate),
         lateral_rate=float(lateral_rate),
+        buckling_wob=float(sim.buckling_wob),
     )
 
 

@@ -1,5 +1,8 @@
 """MCAP recorder: the published stream as a ROS 2 bag (profile ``ros2``, ``ros2msg``, ``cdr``).
 
+With the samples go the standard views the node publishes (:mod:`~drillstring_ros.recorders.
+views`): ``/tf_static`` once at the start, the string's MarkerArray with every lateral profile.
+
 Messages are CDR-encoded without rclpy: those of every sample by the fixed-layout encoders of
 :mod:`drillstring_ros.recorders.cdr`, commands and diagnostics by ``mcap_ros2``'s dynamic
 encoder from our own schema texts. Log and publish times are the stamps the node publishes:
@@ -28,7 +31,7 @@ import yaml
 from mcap.writer import CompressionType, Writer
 from mcap_ros2._dynamic import serialize_dynamic
 
-from drillstring_ros.recorders import cdr
+from drillstring_ros.recorders import cdr, views
 from drillstring_ros.recorders import schemas as sc
 from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.recorders.output import OutputFile
@@ -144,6 +147,10 @@ class McapSink(GuardedSink):
                 {'offered_qos_profiles': qos_yaml(topic)},
             )
         self._writer.add_metadata(METADATA_NAME, run_metadata(info))
+        if sc.TF_STATIC.name in self._channels:  # latched: once, at the node's time 0
+            ns = self._ns(0.0)
+            frames = views.static_frames(info.node_x[-1])
+            self._encode(sc.TF_STATIC, ns, views.tf_message(ros_time(ns), frames))
         self._flush()
 
     @guarded
@@ -178,6 +185,14 @@ class McapSink(GuardedSink):
                 sample.contact,
             )
             self._put(sc.LATERAL, ns, data)
+            if sc.SHAPE.name in self._channels:
+                shapes = views.string_shapes(
+                    self._info.node_x,
+                    sample.lateral_y,
+                    sample.lateral_z,
+                    self._info.borehole_radius,
+                )
+                self._encode(sc.SHAPE, ns, views.marker_array(ros_time(ns), shapes))
         if self._setpoint != sample.top_setpoint:
             self._setpoint = float(sample.top_setpoint)
             self._put(sc.SETPOINT, ns, _SETPOINT.encode(ns, self._setpoint))
@@ -193,27 +208,24 @@ class McapSink(GuardedSink):
         frame ``top_drive`` (``top_drive/rejected`` when refused)."""
         ns = self._ns(stamp)
         value = float(speed) if isinstance(speed, int | float) else math.nan
-        if header is None:
-            frame = sc.FRAME_TOP_DRIVE if accepted else sc.FRAME_REJECTED
-            sent = std_header(ns, frame)
-        else:
-            sent = {
-                'stamp': {'sec': header.sec, 'nanosec': header.nanosec},
-                'frame_id': header.frame_id,
-            }
-        self._encode(sc.SPEED_CMD, ns, {'header': sent, 'speed': value})
+        frame = sc.FRAME_TOP_DRIVE if accepted else sc.FRAME_REJECTED
+        self._encode(sc.SPEED_CMD, ns, {'header': sent_header(ns, frame, header), 'speed': value})
 
     @guarded
-    def wob_command(self, stamp: float, wob: float, accepted: bool) -> None:
-        """Record a received WOB command (N, accepted or not) at simulation time ``stamp``."""
-        ns = stamp_ns(stamp)
+    def wob_command(
+        self, stamp: float, wob: float, accepted: bool, header: Header | None = None
+    ) -> None:
+        """Record a WOB command (N, accepted or not) received at simulation time ``stamp``
+        (s): with the sender's ``header``; without, in frame ``drawworks``
+        (``drawworks/rejected`` when refused)."""
+        ns = self._ns(stamp)
         frame = sc.FRAME_DRAWWORKS if accepted else sc.FRAME_WOB_REJECTED
-        self._encode(sc.WOB_CMD, ns, {'header': std_header(ns, frame), 'wob': float(wob)})
+        self._encode(sc.WOB_CMD, ns, {'header': sent_header(ns, frame, header), 'wob': float(wob)})
 
     @guarded
     def metrics(self, stamp: float, values: dict[str, float]) -> None:
         """Record one drillstring/metrics message (``values``: its fields but the header)."""
-        ns = stamp_ns(stamp)
+        ns = self._ns(stamp)
         message = {k: float(v) for k, v in values.items()}
         self._encode(sc.METRICS, ns, {'header': std_header(ns, sc.FRAME_STRING), **message})
 
@@ -242,8 +254,9 @@ class McapSink(GuardedSink):
 
     # --- internals -------------------------------------------------------------------------
     def _topics(self) -> list[sc.Topic]:
-        """The channels of this recording."""
-        return [t for t in sc.TOPICS if self.clock or t is not sc.CLOCK]
+        """The channels of this recording: what the publisher has."""
+        absent = set(self._info.unpublished) | (set() if self.clock else {sc.CLOCK.name})
+        return [t for t in sc.TOPICS if t.name not in absent]
 
     def _ns(self, t: float) -> int:
         """The stamp (ns) of simulation time ``t`` (s)."""
@@ -316,6 +329,14 @@ def std_header(ns: int, frame_id: str) -> dict:
     return {'stamp': ros_time(ns), 'frame_id': frame_id}
 
 
+def sent_header(ns: int, frame_id: str, header: Header | None) -> dict:
+    """The std_msgs/Header of a received command: the sender's ``header`` as it was sent;
+    without one (a scripted command), time ``ns`` in ``frame_id``."""
+    if header is None:
+        return std_header(ns, frame_id)
+    return {'stamp': {'sec': header.sec, 'nanosec': header.nanosec}, 'frame_id': header.frame_id}
+
+
 def diagnostic_array(ns: int, values: DiagnosticValues, node: str) -> dict:
     """diagnostic_msgs/DiagnosticArray of the node ``node`` (fully qualified name) from the
     flat ``values`` (:func:`~drillstring_ros.recorders.schemas.split_statuses`), as it
@@ -349,6 +370,7 @@ def run_metadata(info: RunInfo) -> dict[str, str]:
         'topic_names': json.dumps(info.topic_names),
         'node_name': info.node_name,
         'stamp_origin': str(info.stamp_origin),
+        'buckling_wob': repr(float(info.buckling_wob)),
     }
 
 
@@ -368,4 +390,5 @@ def run_info_from_metadata(data: dict[str, str]) -> RunInfo:
         topic_names=json.loads(data.get('topic_names', '{}')),
         node_name=data.get('node_name', RunInfo.node_name),
         stamp_origin=int(data.get('stamp_origin', '0')),
+        buckling_wob=float(data.get('buckling_wob', 'inf')),
     )

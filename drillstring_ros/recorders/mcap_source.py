@@ -35,6 +35,7 @@ from drillstring_ros.stream import (
     Sample,
     WobCommand,
     command_accepted,
+    wob_accepted,
 )
 
 # What reading into the cut-off tail of a file without summary raises.
@@ -140,7 +141,9 @@ class McapSource:
                     sample(group_ns, bit, top, lateral, setpoint, zeros), lateral is not None
                 )
 
-        limit = float(self.info.config.get('operation', {}).get('max_top_speed', math.inf))
+        operation = self.info.config.get('operation', {})
+        limit = float(operation.get('max_top_speed', math.inf))
+        max_wob = float(operation.get('max_wob', math.inf))
         for name, log_ns, msg in self.messages():
             topic = canonical.get(name, name)
             ns = log_ns - self.info.stamp_origin
@@ -160,8 +163,12 @@ class McapSource:
                 sent = Header(msg.header.stamp.sec, msg.header.stamp.nanosec, frame)
                 yield Command(ns * 1e-9, speed, accepted, sent)
             elif topic == sc.WOB_CMD.name:
-                accepted = msg.header.frame_id != sc.FRAME_WOB_REJECTED
-                yield WobCommand(ns * 1e-9, float(msg.wob), accepted)
+                wob, frame = float(msg.wob), msg.header.frame_id
+                accepted = frame != sc.FRAME_WOB_REJECTED and wob_accepted(
+                    wob, max_wob, self.info.buckling_wob
+                )
+                sent = Header(msg.header.stamp.sec, msg.header.stamp.nanosec, frame)
+                yield WobCommand(ns * 1e-9, wob, accepted, sent)
             elif topic == sc.METRICS.name:
                 yield Metrics(ns * 1e-9, {k: float(getattr(msg, k)) for k in METRIC_FIELDS})
             elif topic == sc.DIAGNOSTICS.name:

@@ -1,9 +1,12 @@
 """Message definitions (.msg texts) of every type the recorders write.
 
 Copies of ``msg_defs/msg/*.msg`` (drillstring_msgs) and of the ROS 2 Jazzy standard types
-they depend on, so that schemas can be built without a ROS install. ``tests/test_mcap.py``
-checks them equal to the files they copy.
+they depend on, so that schemas can be built without a ROS install.
+``tests/recorders/test_mcap_recorder.py`` checks them equal to the files they copy. The types
+of the standard views are in :mod:`drillstring_ros.recorders.msgdefs_views`.
 """
+
+from drillstring_ros.recorders.msgdefs_views import VIEW_MSG_TEXTS
 
 MSG_TEXTS: dict[str, str] = {
     'drillstring_msgs/msg/BitState': (
@@ -162,4 +165,5 @@ MSG_TEXTS: dict[str, str] = {
         '# A value to track over time.\n'
         'string value\n'
     ),
+    **VIEW_MSG_TEXTS,
 }

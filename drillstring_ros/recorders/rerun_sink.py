@@ -23,8 +23,7 @@ Entities (see docs/recordings.md): ``bit/{speed,rop,wob,tob,depth}``,
 ``metrics/{severity,stall_fraction,mean_rop,mean_wob,mean_surface_torque,mse,window}``,
 ``lateral/{radial,gap,max_radial,contacts}``, ``scene/{string,contacts,borehole}`` (3D,
 lateral scale exaggerated by ``exaggeration``), ``events/{contact,commands}`` and
-``diagnostics/<key>``. The blueprint and the borehole are in
-:mod:`~drillstring_ros.recorders.rerun_layout`.
+``diagnostics/<key>``; blueprint and borehole in :mod:`~drillstring_ros.recorders.rerun_layout`.
 """
 
 from __future__ import annotations
@@ -206,13 +205,14 @@ class RerunSink(GuardedSink):
     def command(
         self, stamp: float, speed: float, accepted: bool, header: Header | None = None
     ) -> None:
-        """An accepted command is a point on ``top_drive/command``; every one is an event
-        (the sender's ``header`` is not shown)."""
+        """Accepted: a point on ``top_drive/command``; each one an event (header not shown)."""
         self._command(stamp, 'top_drive/command', 'setpoint', speed, 'rad/s', accepted)
 
     @guarded
-    def wob_command(self, stamp: float, wob: float, accepted: bool) -> None:
-        """An accepted WOB command is a point on ``drawworks/command``; every one is an event."""
+    def wob_command(
+        self, stamp: float, wob: float, accepted: bool, header: Header | None = None
+    ) -> None:
+        """As :meth:`command`, on ``drawworks/command``."""
         self._command(stamp, 'drawworks/command', 'WOB setpoint', wob, 'N', accepted)
 
     @guarded

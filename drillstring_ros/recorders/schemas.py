@@ -89,6 +89,9 @@ WOB_CMD = Topic('/drawworks/wob_cmd', 'drillstring_msgs/msg/WobCommand')
 METRICS = Topic('/drillstring/metrics', 'drillstring_msgs/msg/StickSlipMetrics')
 CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', global_name=True)
 DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', global_name=True)
+# The standard views, latched (transient local): /tf_static once, the shape at the lateral rate.
+SHAPE = Topic('/drillstring/shape', 'visualization_msgs/msg/MarkerArray', transient_local=True)
+TF_STATIC = Topic('/tf_static', 'tf2_msgs/msg/TFMessage', transient_local=True, global_name=True)
 TOPICS = (
     BIT_STATE,
     TOP_DRIVE_STATE,
@@ -99,6 +102,8 @@ TOPICS = (
     METRICS,
     CLOCK,
     DIAGNOSTICS,
+    SHAPE,
+    TF_STATIC,
 )
 # Channels of the controls testbed (WOB command, stick-slip metrics).
 CONTROL_TOPICS = (WOB_CMD, METRICS)

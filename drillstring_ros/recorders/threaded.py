@@ -61,8 +61,10 @@ class ThreadedSink:
     ) -> None:
         self._put(self.sink.command, (stamp, speed, accepted, header))
 
-    def wob_command(self, stamp: float, wob: float, accepted: bool) -> None:
-        self._put(self.sink.wob_command, (stamp, wob, accepted))
+    def wob_command(
+        self, stamp: float, wob: float, accepted: bool, header: Header | None = None
+    ) -> None:
+        self._put(self.sink.wob_command, (stamp, wob, accepted, header))
 
     def metrics(self, stamp: float, values: dict[str, float]) -> None:
         self._put(self.sink.metrics, (stamp, values))

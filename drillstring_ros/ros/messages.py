@@ -152,9 +152,11 @@ class Publishers:
 
 
 class MetricsPublisher:
-    """drillstring/metrics: the stick-slip figures of the window, stamped with its last sample."""
+    """drillstring/metrics: the stick-slip figures of the window, stamped with its last sample
+    (simulation time after ``origin``, ns)."""
 
-    def __init__(self, node: Node) -> None:
+    def __init__(self, node: Node, origin: int = 0) -> None:
+        self.origin = origin
         self.publisher = node.create_publisher(
             StickSlipMetrics, schemas.METRICS.node_name, reliable(DEPTH)
         )
@@ -169,5 +171,8 @@ class MetricsPublisher:
             mean_surface_torque=figures.mean_surface_torque,
             mse=figures.mse,
         )
-        msg.header.stamp, msg.header.frame_id = stamp(figures.time), schemas.FRAME_STRING
+        msg.header.stamp, msg.header.frame_id = (
+            stamp(figures.time, self.origin),
+            schemas.FRAME_STRING,
+        )
         self.publisher.publish(msg)

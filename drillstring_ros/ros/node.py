@@ -34,6 +34,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from drillstring_ros.config import ConfigError
 from drillstring_ros.dynamics.evolve import run_info, single_thread_blas
+from drillstring_ros.dynamics.kernels import compile_if_uncached
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.recorders import schemas
 from drillstring_ros.recorders.output import exit_code
@@ -91,7 +92,9 @@ class SimNode(Node):
         super().__init__(NODE_NAME)
         self._table = ParameterTable(self)
         values = self._table.values
-        sim = Simulator(build_config(values), seed=values['seed'])
+        config = build_config(values)
+        compile_if_uncached(config, self.get_logger().info)  # colcon installs: the first start
+        sim = Simulator(config, seed=values['seed'])
         origin = time.time_ns() if values['stamp_origin'] == 'wall' else 0
         self._out = Publishers(self, origin)
         self._out.clock.set(values['publish_clock'])
@@ -99,12 +102,20 @@ class SimNode(Node):
         commands = self.create_subscription(
             TopDriveCommand, schemas.SPEED_CMD.node_name, self._on_command, reliable(DEPTH)
         )
-        names = self._out.topic_names() | {schemas.SPEED_CMD.name: commands.topic_name}
+        wobs = self.create_subscription(
+            WobCommand, schemas.WOB_CMD.node_name, self._on_wob_command, reliable(DEPTH)
+        )
+        metrics = MetricsPublisher(self, origin)
+        names = self._out.topic_names() | self._views.topic_names()
+        names[schemas.SPEED_CMD.name] = commands.topic_name
+        names[schemas.WOB_CMD.name] = wobs.topic_name
+        names[schemas.METRICS.name] = metrics.publisher.topic_name
         info = dataclasses.replace(
             run_info(sim, values['publish_rate'], values['lateral_rate']),
             topic_names=names,
             node_name=self.get_fully_qualified_name(),
             stamp_origin=origin,
+            unpublished=self._views.unpublished,
         )
         try:
             sinks = open_sinks(
@@ -119,12 +130,9 @@ class SimNode(Node):
         except SinkError as exc:
             raise StartupError(str(exc)) from None
         self._loop = SteppingLoop(sim, values, self._publish, sinks, self.get_logger(), stop)
-        self._loop.testbed.publish_metrics = MetricsPublisher(self)
+        self._loop.testbed.publish_metrics = metrics
         self._table.on_change = self._on_change
         self._window = DiagnosticsWindow()
-        self.create_subscription(
-            WobCommand, schemas.WOB_CMD.node_name, self._on_wob_command, reliable(DEPTH)
-        )
         services = reliable(SERVICE_DEPTH)
         self.reset_group = MutuallyExclusiveCallbackGroup()
         self.create_service(
@@ -156,11 +164,10 @@ class SimNode(Node):
         self._loop.update(values)
 
     def _on_command(self, msg: TopDriveCommand) -> None:
-        sent = msg.header
-        self._loop.command(msg.speed, Header(sent.stamp.sec, sent.stamp.nanosec, sent.frame_id))
+        self._loop.command(msg.speed, received(msg.header))
 
     def _on_wob_command(self, msg: WobCommand) -> None:
-        self._loop.testbed.wob_command(msg.wob)
+        self._loop.testbed.wob_command(msg.wob, received(msg.header))
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response):
         pending = self._loop.request_reset()
@@ -229,6 +236,11 @@ class SimNode(Node):
             flush=True,
         )
         return exit_code([opened.sink for opened in loop.sinks], loop.exit_code)
+
+
+def received(header) -> Header:
+    """A received message's std_msgs/Header as a value."""
+    return Header(header.stamp.sec, header.stamp.nanosec, header.frame_id)
 
 
 def bad_override(args: list[str]) -> str:

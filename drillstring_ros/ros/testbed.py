@@ -17,7 +17,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from drillstring_ros.dynamics.metrics import PeriodicMetrics, StickSlipMetrics
-from drillstring_ros.stream import Metrics, Sample, WobCommand
+from drillstring_ros.stream import Header, Metrics, Sample, WobCommand
 
 if TYPE_CHECKING:
     from drillstring_ros.ros.stepping import SteppingLoop
@@ -35,20 +35,21 @@ class Testbed:
     ) -> None:
         self.loop = loop
         self.publish_metrics = publish_metrics
-        self._wobs: collections.deque[tuple[float, float]] = collections.deque()
+        self._wobs: collections.deque[tuple[float, float, Header | None]] = collections.deque()
         self._metrics: PeriodicMetrics | None = None
 
-    def wob_command(self, wob: float) -> None:
-        """A WOB setpoint (N), applied by the stepping thread before the next control period."""
+    def wob_command(self, wob: float, header: Header | None = None) -> None:
+        """A WOB setpoint (N), applied by the stepping thread before the next control period;
+        recorded with the sender's ``header``."""
         with self.loop._lock:
-            self._wobs.append((self.loop._stats.node_time, wob))
+            self._wobs.append((self.loop._stats.node_time, wob, header))
 
     def before_period(self) -> None:
         """Hand the queued WOB commands to the simulator (the stepping thread)."""
         loop = self.loop
         with loop._lock:
             wobs = [self._wobs.popleft() for _ in range(len(self._wobs))]
-        for stamp, wob in wobs:
+        for stamp, wob, header in wobs:
             try:
                 loop.sim.set_wob_setpoint(wob)
                 ok, reason = True, ''
@@ -60,7 +61,7 @@ class Testbed:
                 else:
                     loop._stats.wob_rejected += 1
                 rejected = loop._stats.wob_rejected
-            loop.record(WobCommand(stamp, wob, ok))
+            loop.record(WobCommand(stamp, wob, ok, header))
             if not ok and loop.throttle.ready('wob_command'):
                 loop.log.warning(
                     f'drawworks/wob_cmd {wob!r} N rejected: {reason} ({rejected} rejected so far)'

@@ -1,16 +1,12 @@
-"""Standard views of the rig: the static frames on /tf_static and the string's shape as a
-visualization_msgs/MarkerArray, for RViz and Foxglove's 3D panel.
+"""Standard views of the rig on the graph: the static frames on /tf_static and the string's
+shape as a visualization_msgs/MarkerArray, for RViz and Foxglove's 3D panel.
 
-Frames: ``rig`` is z up with its origin at the top of the string; ``drillstring`` (x down
-along the string, the frame of the lateral profile) is ``rig`` turned +90 degrees about y;
-``top_drive`` is ``drillstring``; ``bit`` is ``drillstring`` moved to the bit (x = the string's
-length). /tf_static needs ``tf2_msgs``, which a ROS 2 install has (no wheel on PyPI): without it
-the node says so once in its log and publishes no transform.
+The frames and shapes are those of :mod:`drillstring_ros.recorders.views` (which the MCAP
+recorder records). /tf_static needs ``tf2_msgs``, which a ROS 2 install has (no wheel on PyPI):
+without it the node says so once in its log and publishes no transform.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 from geometry_msgs.msg import Point, TransformStamped
@@ -20,36 +16,39 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from drillstring_ros.recorders import schemas
+from drillstring_ros.recorders.views import Frame, Shape, static_frames, string_shapes
 from drillstring_ros.stream import Sample
 
-FRAME_RIG = 'rig'
-MARKERS = 'drillstring/shape'
-TF_STATIC = '/tf_static'
-STRING_WIDTH = 0.1  # m, line width of the string's line strip
-STRING_COLOR = ColorRGBA(r=0.9, g=0.6, b=0.1, a=1.0)
-BOREHOLE_COLOR = ColorRGBA(r=0.5, g=0.5, b=0.6, a=0.25)
-# x down: the rig frame (z up) turned +90 degrees about its y axis.
-DOWN = (0.0, math.sin(math.pi / 4), 0.0, math.cos(math.pi / 4))  # quaternion x, y, z, w
-IDENTITY = (0.0, 0.0, 0.0, 1.0)
+MARKERS = schemas.SHAPE.node_name
+TF_STATIC = schemas.TF_STATIC.node_name
 
 
-def transform(stamp, parent: str, child: str, x: float, rotation: tuple) -> TransformStamped:
-    """A transform of ``child`` in ``parent``: moved by ``x`` (m) along the parent's x."""
+def transform(stamp, frame: Frame) -> TransformStamped:
+    """geometry_msgs/TransformStamped of ``frame`` at ``stamp``."""
     t = TransformStamped()
-    t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, parent, child
-    t.transform.translation.x = float(x)
+    t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, frame.parent, frame.child
+    t.transform.translation.x = frame.x
     q = t.transform.rotation
-    q.x, q.y, q.z, q.w = rotation
+    q.x, q.y, q.z, q.w = frame.rotation
     return t
 
 
 def static_transforms(stamp, length: float) -> list[TransformStamped]:
     """rig -> drillstring, drillstring -> top_drive and -> bit (``length`` m down the string)."""
-    return [
-        transform(stamp, FRAME_RIG, schemas.FRAME_STRING, 0.0, DOWN),
-        transform(stamp, schemas.FRAME_STRING, schemas.FRAME_TOP_DRIVE, 0.0, IDENTITY),
-        transform(stamp, schemas.FRAME_STRING, schemas.FRAME_BIT, length, IDENTITY),
-    ]
+    return [transform(stamp, frame) for frame in static_frames(length)]
+
+
+def marker(stamp, shape: Shape) -> Marker:
+    """visualization_msgs/Marker of ``shape`` at ``stamp`` in the ``drillstring`` frame."""
+    m = Marker(ns=shape.ns, id=0, type=shape.type, action=Marker.ADD)
+    m.header.stamp, m.header.frame_id = stamp, schemas.FRAME_STRING
+    m.pose.position.x = shape.position_x
+    q = m.pose.orientation
+    q.x, q.y, q.z, q.w = shape.orientation
+    m.scale.x, m.scale.y, m.scale.z = shape.scale
+    m.color = ColorRGBA(r=shape.color[0], g=shape.color[1], b=shape.color[2], a=shape.color[3])
+    m.points = [Point(x=x, y=y, z=z) for x, y, z in shape.points.tolist()]
+    return m
 
 
 def string_markers(
@@ -57,25 +56,8 @@ def string_markers(
 ) -> MarkerArray:
     """The string (line strip through its nodes, m, true scale) and the borehole (a cylinder of
     ``borehole_radius`` m around x) in the ``drillstring`` frame."""
-    string = Marker(ns='drillstring', id=0, type=Marker.LINE_STRIP, action=Marker.ADD)
-    string.header.stamp, string.header.frame_id = stamp, schemas.FRAME_STRING
-    string.pose.orientation.w = 1.0
-    string.scale.x = STRING_WIDTH
-    string.color = STRING_COLOR
-    string.points = [
-        Point(x=float(x), y=float(y), z=float(z))
-        for x, y, z in zip(node_x, sample.lateral_y, sample.lateral_z, strict=True)
-    ]
-    length = float(node_x[-1])
-    hole = Marker(ns='borehole', id=0, type=Marker.CYLINDER, action=Marker.ADD)
-    hole.header.stamp, hole.header.frame_id = stamp, schemas.FRAME_STRING
-    hole.pose.position.x = 0.5 * length
-    q = hole.pose.orientation  # the cylinder's axis (its z) along x
-    q.x, q.y, q.z, q.w = DOWN
-    hole.scale.x = hole.scale.y = 2.0 * borehole_radius
-    hole.scale.z = length
-    hole.color = BOREHOLE_COLOR
-    return MarkerArray(markers=[string, hole])
+    shapes = string_shapes(node_x, sample.lateral_y, sample.lateral_z, borehole_radius)
+    return MarkerArray(markers=[marker(stamp, shape) for shape in shapes])
 
 
 class Views:
@@ -100,6 +82,18 @@ class Views:
             return
         self.tf = node.create_publisher(TFMessage, TF_STATIC, qos)
         self.tf.publish(TFMessage(transforms=static_transforms(stamp, length)))
+
+    def topic_names(self) -> dict[str, str]:
+        """The canonical name of each published view -> its resolved name."""
+        names = {schemas.SHAPE.name: self.markers.topic_name}
+        if self.tf is not None:
+            names[schemas.TF_STATIC.name] = self.tf.topic_name
+        return names
+
+    @property
+    def unpublished(self) -> tuple[str, ...]:
+        """Canonical names of the views without a publisher (no tf2_msgs: /tf_static)."""
+        return () if self.tf is not None else (schemas.TF_STATIC.name,)
 
     def lateral(self, stamp, sample: Sample, node_x: np.ndarray, borehole_radius: float) -> None:
         """The string's shape at a lateral sample (nodes at ``node_x``, m from the top)."""

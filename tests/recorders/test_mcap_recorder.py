@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import shutil
@@ -96,6 +97,17 @@ def test_schema_texts_hold_every_dependency():
     assert 'MSG: std_msgs/Header\n' in lateral and 'MSG: builtin_interfaces/Time\n' in lateral
 
 
+def stamp_of(topic: str, msg):
+    """The stamp of a recorded message (the first element's for the arrays of views)."""
+    if topic == '/clock':
+        return msg.clock
+    if topic == '/tf_static':
+        return msg.transforms[0].header.stamp
+    if topic == '/drillstring/shape':
+        return msg.markers[0].header.stamp
+    return msg.header.stamp
+
+
 def test_rosbags_reads_every_message(tmp_path):
     path = tmp_path / 'run.mcap'
     sink, events, info = record(path)
@@ -112,6 +124,8 @@ def test_rosbags_reads_every_message(tmp_path):
         '/drawworks/wob_cmd': 2,
         '/drillstring/metrics': int(DURATION),
         '/diagnostics': int(DURATION),
+        '/drillstring/shape': n_lat,
+        '/tf_static': 1,
     }
     connections, messages = rosbags_messages(path)
     assert {c.topic: c.msgtype for c in connections} == {t.name: t.msgtype for t in sc.TOPICS}
@@ -126,7 +140,9 @@ def test_rosbags_reads_every_message(tmp_path):
         times = np.array([t for t, _ in items])
         assert np.all(np.diff(times) >= 0), topic
         for t, msg in items:
-            stamp = msg.clock if topic == '/clock' else msg.header.stamp
+            if topic == '/drawworks/wob_cmd' and msg.header.frame_id == syn.SENT_WOB.frame_id:
+                continue  # the sender's stamp
+            stamp = stamp_of(topic, msg)
             assert stamp.sec * 10**9 + stamp.nanosec == t, topic
     bits = by_topic['/bit/state']
     assert np.all(np.diff([t for t, _ in bits]) > 0)
@@ -154,6 +170,62 @@ def test_rosbags_reads_every_message(tmp_path):
     status = by_topic['/diagnostics'][0][1].status[0]
     assert (status.name, status.hardware_id) == ('drillstring_sim: simulation', 'drillstring_sim')
     assert {kv.key: kv.value for kv in status.values}['logging'] == 'ok'
+    # WOB commands as received: the sender's header; a scripted refused one in its frame
+    (t_wob, sent), (_, refused) = by_topic['/drawworks/wob_cmd']
+    assert (sent.header.stamp.sec, sent.header.stamp.nanosec, sent.header.frame_id) == (
+        syn.SENT_WOB.sec,
+        syn.SENT_WOB.nanosec,
+        syn.SENT_WOB.frame_id,
+    )
+    assert (sent.wob, refused.wob, refused.header.frame_id) == (1.5e5, -1.0, 'drawworks/rejected')
+    assert t_wob == commands[0][0]
+    check_views(by_topic, info)
+
+
+def check_views(by_topic: dict[str, list], info) -> None:
+    """/tf_static once at time 0 and a MarkerArray with each lateral profile, field for field
+    (decoded by rosbags from its own Jazzy definitions)."""
+    half = math.sqrt(0.5)
+    ((t_tf, tf),) = by_topic['/tf_static']
+    assert t_tf == 0
+    frames = [
+        (
+            f.header.frame_id,
+            f.child_frame_id,
+            (f.transform.translation.x, f.transform.translation.y, f.transform.translation.z),
+            (f.transform.rotation.x, f.transform.rotation.y, f.transform.rotation.z),
+            f.transform.rotation.w,
+            f.header.stamp.sec + f.header.stamp.nanosec,
+        )
+        for f in tf.transforms
+    ]
+    assert frames == [
+        ('rig', 'drillstring', (0.0, 0.0, 0.0), (0.0, pytest.approx(half), 0.0), half, 0),
+        ('drillstring', 'top_drive', (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 1.0, 0),
+        ('drillstring', 'bit', (info.node_x[-1], 0.0, 0.0), (0.0, 0.0, 0.0), 1.0, 0),
+    ]
+    shapes, laterals = by_topic['/drillstring/shape'], by_topic['/drillstring/lateral']
+    length, diameter = info.node_x[-1], 2.0 * info.borehole_radius
+    for (t, shape), (t_lateral, lateral) in zip(shapes, laterals, strict=True):
+        assert t == t_lateral
+        string, hole = shape.markers
+        for m, ns, kind in ((string, 'drillstring', 4), (hole, 'borehole', 3)):
+            assert (m.ns, m.id, m.type, m.action, m.header.frame_id) == (
+                ns,
+                0,
+                kind,
+                0,
+                'drillstring',
+            )
+            assert m.header.stamp.sec * 10**9 + m.header.stamp.nanosec == t
+            assert (m.frame_locked, m.text, m.mesh_resource, len(m.colors)) == (False, '', '', 0)
+        points = np.array([[p.x, p.y, p.z] for p in string.points])
+        np.testing.assert_array_equal(points, np.column_stack([lateral.x, lateral.y, lateral.z]))
+        assert (string.scale.x, string.pose.position.x, string.pose.orientation.w) == (0.1, 0, 1)
+        assert (string.color.r, string.color.a) == (np.float32(0.9), 1.0)
+        assert (hole.scale.x, hole.scale.y, hole.scale.z) == (diameter, diameter, length)
+        assert (hole.pose.position.x, hole.pose.orientation.y) == (length / 2, pytest.approx(half))
+        assert (hole.color.a, len(hole.points)) == (np.float32(0.25), 0)
 
 
 def test_channel_metadata_is_rosbag2_qos(tmp_path):
@@ -179,7 +251,8 @@ def test_channel_metadata_is_rosbag2_qos(tmp_path):
         ]
         (qos,) = parse_qos(text)
         assert qos.reliability.name == 'RELIABLE'
-        assert qos.durability.name == 'VOLATILE'
+        latched = channel.topic in ('/tf_static', '/drillstring/shape')
+        assert qos.durability.name == ('TRANSIENT_LOCAL' if latched else 'VOLATILE')
         assert qos.liveliness.name == 'AUTOMATIC'
         assert (qos.deadline.sec, qos.deadline.nsec) == (9223372036, 854775807)
 
@@ -207,7 +280,7 @@ def test_metadata_records_hold_the_run(tmp_path):
     with BagReader(bag) as reader:
         assert reader.message_count == sum(sink.counts.values())
         assert {c.topic: c.msgcount for c in reader.connections} == sink.counts
-        assert reader.duration == round(1.0 * 1e9) - round(0.01 * 1e9) + 1
+        assert reader.duration == round(1.0 * 1e9) + 1  # from /tf_static at time 0
 
 
 def rerun_cli() -> list[str] | None:
@@ -446,9 +519,17 @@ def test_close_requested_inside_a_write_runs_after_it(tmp_path):
     sink.write(syn.sample_at(0.02, info, syn.TOP_SPEED), True)
     _, messages = rosbags_messages(path)
     assert sorted({topic for topic, _, _ in messages}) == sorted(
-        ['/bit/state', '/top_drive/state', '/drillstring/lateral', '/top_drive/setpoint', '/clock']
+        [
+            '/tf_static',
+            '/bit/state',
+            '/top_drive/state',
+            '/drillstring/lateral',
+            '/drillstring/shape',
+            '/top_drive/setpoint',
+            '/clock',
+        ]
     )
-    assert len(messages) == 5
+    assert len(messages) == 7
 
 
 def test_rclpy_deserializes_every_message(tmp_path):
@@ -458,8 +539,9 @@ def test_rclpy_deserializes_every_message(tmp_path):
     serialization = pytest.importorskip('rclpy.serialization')
     pytest.importorskip('drillstring_msgs.msg')
     path = tmp_path / 'run.mcap'
-    sink, events, _ = record(path, duration=1.0)
-    samples = [e.sample for e in events if isinstance(e, Published)]
+    sink, events, info = record(path, duration=1.0)
+    published = [e for e in events if isinstance(e, Published)]
+    samples = [e.sample for e in published]
     decoded: dict[str, list] = {}
     with path.open('rb') as f:
         reader = make_reader(f)
@@ -475,3 +557,20 @@ def test_rclpy_deserializes_every_message(tmp_path):
     assert list(lateral.contact) == [bool(c) for c in samples[9].contact]
     assert decoded['/clock'][-1].clock.sec == 1
     assert decoded['/diagnostics'][0].status[0].name == 'drillstring_sim: simulation'
+    # the standard views are the messages the node builds, as a subscriber receives them
+    # (through rclpy's serialization: colours are float32 on the wire)
+    from drillstring_ros.ros.messages import stamp
+    from drillstring_ros.ros.views import static_transforms, string_markers
+
+    tf2 = pytest.importorskip('tf2_msgs.msg', reason='make test-msgs builds tf2_msgs')
+
+    def received(msg):
+        return serialization.deserialize_message(serialization.serialize_message(msg), type(msg))
+
+    tf = tf2.TFMessage(transforms=static_transforms(stamp(0.0), info.node_x[-1]))
+    assert decoded['/tf_static'] == [received(tf)]
+    laterals = [e.sample for e in published if e.lateral]
+    assert decoded['/drillstring/shape'] == [
+        received(string_markers(stamp(s.time), s, info.node_x, info.borehole_radius))
+        for s in laterals
+    ]

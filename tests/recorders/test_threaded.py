@@ -37,7 +37,7 @@ class Recording:
     def command(self, stamp, speed, accepted, header=None) -> None:
         self.calls.append(('command', stamp, speed, accepted))
 
-    def wob_command(self, stamp, wob, accepted) -> None:
+    def wob_command(self, stamp, wob, accepted, header=None) -> None:
         self.calls.append(('wob_command', stamp, wob, accepted))
 
     def metrics(self, stamp, values) -> None:

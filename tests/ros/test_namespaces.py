@@ -16,7 +16,15 @@ from mcap_ros2.decoder import DecoderFactory  # noqa: E402
 from node_harness import PARAMS_FILE, Peer, SimProcess, sim_command  # noqa: E402
 
 RIGS = (('/rig1', 'sim_a'), ('/rig2', 'sim_b'))
-NODE_TOPICS = ('bit/state', 'top_drive/state', 'top_drive/speed_cmd', 'drillstring/lateral')
+NODE_TOPICS = (
+    'bit/state',
+    'top_drive/state',
+    'top_drive/speed_cmd',
+    'drillstring/lateral',
+    'drawworks/wob_cmd',
+    'drillstring/metrics',
+    'drillstring/shape',
+)
 
 
 def recorded(path) -> tuple[set[str], set[tuple[str, str]]]:

@@ -105,9 +105,10 @@ def test_wob_commands_move_the_mean_wob_and_metrics_are_published_and_recorded(
     assert 'WOB commands: 1 accepted, 4 rejected' in out
     got = read_back(path)
     commands = got[sc.WOB_CMD.name]
-    assert [m.header.frame_id for _, m in commands] == [sc.FRAME_DRAWWORKS] + [
-        sc.FRAME_WOB_REJECTED
-    ] * len(BAD)
+    # as received: the peer sends them with an empty header
+    assert [(m.header.frame_id, m.header.stamp.sec) for _, m in commands] == [('', 0)] * (
+        1 + len(BAD)
+    )
     values = [m.wob for _, m in commands]
     assert values[0] == TARGET and math.isnan(values[1]) and values[2:] == BAD[1:]
     assert all(t_cmd - 1e-9 <= t <= t_end for t, _ in commands)

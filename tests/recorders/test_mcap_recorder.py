@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import re
@@ -574,3 +575,42 @@ def test_rclpy_deserializes_every_message(tmp_path):
         received(string_markers(stamp(s.time), s, info.node_x, info.borehole_radius))
         for s in laterals
     ]
+
+
+def test_replayed_wob_commands_are_accepted_by_the_node_rule(tmp_path):
+    """Received WOB commands keep the sender's header; the replay tells the refused ones by the
+    recorded bounds (operation.max_wob and the buckling load in the metadata)."""
+    from drillstring_ros.recorders.mcap_source import McapSource
+    from drillstring_ros.stream import Header, WobCommand, wob_accepted
+
+    info = dataclasses.replace(
+        syn.run_info(), config={'operation': {'max_wob': 2.5e5}}, buckling_wob=2.0e5
+    )
+    sent = Header(3, 4, 'driller')
+    wobs = [
+        WobCommand(0.02, 1.5e5, True, sent),
+        WobCommand(0.02, 2.0e5, False, sent),  # at the buckling load
+        WobCommand(0.02, 3.0e5, False, sent),  # above max_wob
+        WobCommand(0.02, math.nan, False, sent),
+        WobCommand(0.02, -1.0, False),  # scripted: recorded in frame drawworks/rejected
+    ]
+    assert [wob_accepted(w.wob, 2.5e5, 2.0e5) for w in wobs] == [w.accepted for w in wobs]
+    samples = [Published(syn.sample_at(t, info, syn.TOP_SPEED), False) for t in (0.01, 0.02)]
+    path = tmp_path / 'wob.mcap'
+    sink = McapSink(path)
+    sink.start(info)
+    play([sink], [samples[0], *wobs, samples[1]])
+    sink.close()
+    source = McapSource(path)
+    assert source.info.buckling_wob == 2.0e5
+    replayed = [e for e in source.events() if isinstance(e, WobCommand)]
+    assert [(e.stamp, e.accepted) for e in replayed] == [(w.stamp, w.accepted) for w in wobs]
+    assert [e.wob for e in replayed[:3]] + [e.wob for e in replayed[4:]] == [
+        1.5e5,
+        2.0e5,
+        3.0e5,
+        -1.0,
+    ]
+    assert math.isnan(replayed[3].wob)
+    assert [e.header for e in replayed[:4]] == [sent] * 4
+    assert replayed[4].header == Header(0, 20_000_000, sc.FRAME_WOB_REJECTED)

@@ -23,7 +23,7 @@ rosbags = pytest.importorskip('rosbags')
 
 import synthetic as syn  # noqa: E402
 from mcap.reader import NonSeekingReader, make_reader  # noqa: E402
-from msg_types import drillstring_typestore  # noqa: E402
+from msg_types import drillstring_typestore, stamp_of  # noqa: E402
 from rosbags.rosbag2 import Reader as BagReader  # noqa: E402
 from rosbags.rosbag2.metadata import parse_qos  # noqa: E402
 from rosbags.rosbag2.storage_mcap import McapReader  # noqa: E402
@@ -96,17 +96,6 @@ def test_schema_texts_hold_every_dependency():
     lateral = sc.schema_text('drillstring_msgs/msg/LateralDisplacement')
     assert lateral.startswith(MSG_TEXTS['drillstring_msgs/msg/LateralDisplacement'])
     assert 'MSG: std_msgs/Header\n' in lateral and 'MSG: builtin_interfaces/Time\n' in lateral
-
-
-def stamp_of(topic: str, msg):
-    """The stamp of a recorded message (the first element's for the arrays of views)."""
-    if topic == '/clock':
-        return msg.clock
-    if topic == '/tf_static':
-        return msg.transforms[0].header.stamp
-    if topic == '/drillstring/shape':
-        return msg.markers[0].header.stamp
-    return msg.header.stamp
 
 
 def test_rosbags_reads_every_message(tmp_path):

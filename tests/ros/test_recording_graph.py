@@ -20,6 +20,7 @@ from builtin_interfaces.msg import Time  # noqa: E402
 from drillstring_msgs.msg import TopDriveCommand, WobCommand  # noqa: E402
 from mcap.reader import make_reader  # noqa: E402
 from mcap_ros2.decoder import DecoderFactory  # noqa: E402
+from msg_types import stamp_of  # noqa: E402
 from node_harness import Peer, SimProcess, sim_command  # noqa: E402
 
 DURATION = 2.0  # s simulated
@@ -127,16 +128,6 @@ def level(value) -> int:
 
 def ns(t) -> int:
     return t.sec * 10**9 + t.nanosec
-
-
-def stamp_of(topic: str, msg):
-    if topic == '/clock':
-        return msg.clock
-    if topic == '/tf_static':
-        return msg.transforms[0].header.stamp
-    if topic == '/drillstring/shape':
-        return msg.markers[0].header.stamp
-    return msg.header.stamp
 
 
 def transform(t) -> list:

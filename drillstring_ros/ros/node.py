@@ -39,6 +39,7 @@ from drillstring_ros.recorders import schemas
 from drillstring_ros.recorders.output import exit_code
 from drillstring_ros.recorders.sinks import SinkError, open_sinks
 from drillstring_ros.ros.diagnostics import DiagnosticsWindow, flatten, summary_text
+from drillstring_ros.ros.intake import Intake
 from drillstring_ros.ros.messages import (
     DEPTH,
     SERVICE_DEPTH,
@@ -62,13 +63,13 @@ SWITCH_INTERVAL = 0.0005
 
 
 class GroupExecutor(SingleThreadedExecutor):
-    """A single-threaded executor of the callbacks of ``group`` only (``others``: of every other
+    """A single-threaded executor of the callbacks of ``groups`` only (``others``: of every other
     group). A node belongs to one executor (``add_node``); a second one serves a group of it
     beside the first (``serve``), so that a waiting callback blocks only its own executor."""
 
-    def __init__(self, group: CallbackGroup, others: bool = False) -> None:
+    def __init__(self, groups: tuple[CallbackGroup, ...], others: bool = False) -> None:
         super().__init__()
-        self._group = group
+        self._groups = groups
         self._others = others
         self._served: list[Node] = []
 
@@ -80,7 +81,7 @@ class GroupExecutor(SingleThreadedExecutor):
         return super().get_nodes() + self._served
 
     def can_execute(self, entity) -> bool:
-        mine = (entity.callback_group is self._group) != self._others
+        mine = (entity.callback_group in self._groups) != self._others
         return mine and super().can_execute(entity)
 
 
@@ -96,7 +97,8 @@ class SimNode(Node):
         self._out = Publishers(self, origin)
         self._out.clock.set(values['publish_clock'])
         self._views = Views(self, stamp(0.0, origin), float(sim.node_positions[-1]))
-        commands = self.create_subscription(
+        self.intake = Intake(self)
+        commands = self.intake.subscribe(
             TopDriveCommand, schemas.SPEED_CMD.node_name, self._on_command, reliable(DEPTH)
         )
         names = self._out.topic_names() | {schemas.SPEED_CMD.name: commands.topic_name}
@@ -118,11 +120,13 @@ class SimNode(Node):
             )
         except SinkError as exc:
             raise StartupError(str(exc)) from None
-        self._loop = SteppingLoop(sim, values, self._publish, sinks, self.get_logger(), stop)
+        self._loop = SteppingLoop(
+            sim, values, self._publish, sinks, self.get_logger(), stop, intake=self.intake.poll
+        )
         self._loop.testbed.publish_metrics = MetricsPublisher(self)
         self._table.on_change = self._on_change
         self._window = DiagnosticsWindow()
-        self.create_subscription(
+        self.intake.subscribe(
             WobCommand, schemas.WOB_CMD.node_name, self._on_wob_command, reliable(DEPTH)
         )
         services = reliable(SERVICE_DEPTH)
@@ -271,8 +275,9 @@ def run(argv: list[str] | None = None) -> int:
         except (StartupError, ConfigError) as exc:
             print(f'{NODE_NAME}: {exc}', file=sys.stderr)
             return EXIT_STARTUP
-        resets = GroupExecutor(node.reset_group)
-        others = GroupExecutor(node.reset_group, others=True)
+        resets = GroupExecutor((node.reset_group,))
+        # the command topics are served by no executor: the stepping thread takes them
+        others = GroupExecutor((node.reset_group, node.intake.group), others=True)
         others.add_node(node)
         resets.serve(node)
         # The objects of start-up (numba, scipy, the model: ~130 000) are kept out of the

@@ -3,10 +3,10 @@
 One thread runs :meth:`SteppingLoop.run`. It iterates :func:`~drillstring_ros.dynamics.evolve.
 evolve` (the stream of ``drillstring simulate``: one sample per control period, the lateral
 profile by the same schedule), hands each sample to ``publish`` and the recorders, and waits as
-the real-time factor asks. Other threads (the ROS callbacks) only call the small methods
-``command``, ``request_reset``, ``pause``, ``update``, ``record`` and ``snapshot``, which
-exchange values under a lock and never wait for the model. Wall time comes from ``clock`` and
-waits go through ``wait``, so the loop runs under a fake clock in tests.
+the real-time factor asks; ``intake`` takes the commands received at the start of each period.
+Other threads (the ROS callbacks) only call the small methods ``request_reset``, ``pause``,
+``update``, ``record`` and ``snapshot``, which exchange values under a lock and never wait for
+the model. Wall time comes from ``clock`` and waits go through ``wait`` (a fake clock in tests).
 """
 
 from __future__ import annotations
@@ -52,6 +52,7 @@ class SteppingLoop:
         clock: Callable[[], float] = time.monotonic,
         cpu_clock: Callable[[], float] = time.thread_time,
         wait: Callable[[float], Any] | None = None,
+        intake: Callable[[], None] = lambda: None,
     ) -> None:
         self.sim = sim
         self.config: Config = sim.config
@@ -66,6 +67,7 @@ class SteppingLoop:
         self.summary = RunSummary()
         self.exit_code = EXIT_OK
         self._publish = publish
+        self._intake = intake
         self._lock = threading.Lock()
         self._values = dict(values)
         self._stats = RunStats()
@@ -221,12 +223,14 @@ class SteppingLoop:
         stream_key = (values['publish_rate'], values['lateral_rate'])
         stream = self._stream(values)
         while self._held() and not self.stop.is_set():  # a paused start publishes nothing
+            self._intake()
             self.wait(PAUSE_POLL)
         self._emit(*next(stream), offset)
         paced: float | None = None  # the real-time factor of the pacer's anchor, None: none
         warm = False  # the first period (JIT compilation, caches) is not paced
         while not self.stop.is_set():
             self.wake.clear()
+            self._intake()
             with self._lock:
                 values = dict(self._values)
                 request, self._reset = self._reset, None

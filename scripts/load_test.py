@@ -9,10 +9,12 @@ Scenarios (``--scenario``):
 
 A monitor process receives bit/state; from its receive times it computes the simulated/wall
 ratio of every 1-s window and the longest gap between two states. The node's CPU time comes
-from /proc. Each run prints one line, with the load average of the machine. The node runs
-unpinned (no CPU affinity).
+from /proc, and so does the time its threads were runnable but given no CPU by the kernel (OS
+scheduling, not the node: at a load average far above the cores it dominates). Each run prints
+one line, with the load average of the machine. The node runs unpinned (no CPU affinity).
 
     python scripts/load_test.py [--runs 3] [--scenario clients nan storm] [--duration 20]
+        [--node 'COMMAND']
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -188,6 +191,17 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / TICK
 
 
+def waited_seconds(pid: int) -> float:
+    """Time the threads of ``pid`` spent runnable but not running (s, /proc schedstat)."""
+    total = 0
+    for task in Path(f'/proc/{pid}/task').iterdir():
+        try:
+            total += int((task / 'schedstat').read_text().split()[1])
+        except (OSError, IndexError):  # a thread that ended meanwhile
+            pass
+    return total * 1e-9
+
+
 def role(env: dict[str, str], name: str, *args: str) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, __file__, '--role', name, *args],
@@ -218,10 +232,10 @@ def windows(pairs: list[tuple[float, float]], start: float, end: float) -> tuple
     return ratios, gap
 
 
-def one_run(env: dict[str, str], scenario: str, duration: float) -> dict:
+def one_run(env: dict[str, str], scenario: str, duration: float, command: list[str]) -> dict:
     log = open(Path(env['ROS_LOG_DIR']) / 'node.log', 'a')
     node = subprocess.Popen(
-        [str(PREFIX / 'bin' / 'drillstring-sim'), '--ros-args', '-p', 'real_time_factor:=1.0'],
+        [*command, '--ros-args', '-p', 'real_time_factor:=1.0'],
         env=env,
         stdout=subprocess.DEVNULL,
         stderr=log,
@@ -233,7 +247,7 @@ def one_run(env: dict[str, str], scenario: str, duration: float) -> dict:
         idle0, t_idle = cpu_seconds(node.pid), time.monotonic()
         time.sleep(1.0)
         idle = (cpu_seconds(node.pid) - idle0) / (time.monotonic() - t_idle)
-        start, cpu0 = time.monotonic(), cpu_seconds(node.pid)
+        start, cpu0, waited0 = time.monotonic(), cpu_seconds(node.pid), waited_seconds(node.pid)
         if scenario == 'storm':
             clients = [role(env, 'storm', str(duration))]
         else:
@@ -244,6 +258,7 @@ def one_run(env: dict[str, str], scenario: str, duration: float) -> dict:
             ]
         reports = [result(c) for c in clients]
         end, cpu = time.monotonic(), cpu_seconds(node.pid) - cpu0
+        waited = waited_seconds(node.pid) - waited0
         watched = result(watch)
     finally:
         node.send_signal(signal.SIGINT)
@@ -268,6 +283,7 @@ def one_run(env: dict[str, str], scenario: str, duration: float) -> dict:
         if commands
         else 0.0,
         'node_cpu_share': cpu / (end - start),
+        'node_waited_share': waited / (end - start),
         'load': os.getloadavg()[0],
     }
     ok = WINDOW[0] <= out['windows'][0] and out['windows'][1] <= WINDOW[1] and gap <= MAX_GAP
@@ -289,7 +305,8 @@ def describe(r: dict) -> str:
         f'(monitor itself stalled up to {1e3 * r["monitor_stall"]:.0f} ms), '
         f'{r["commands"]} commands, node CPU {r["cpu_per_command_ms"]:.3f} ms/command '
         f'({r["cpu_over_idle_per_command_ms"]:.3f} over idle), node CPU share '
-        f'{100 * r["node_cpu_share"]:.0f} %, load average {r["load"]:.1f}'
+        f'{100 * r["node_cpu_share"]:.0f} %, node threads runnable without a CPU '
+        f'{1e3 * r["node_waited_share"]:.0f} ms/s, load average {r["load"]:.1f}'
     )
     for kind, (sent, answered, worst) in r.get('requests', {}).items():
         text += f'\n         {kind}: {answered}/{sent} answered, slowest {1e3 * worst:.0f} ms'
@@ -302,6 +319,11 @@ def main() -> int:
     parser.add_argument('--runs', type=int, default=3)
     parser.add_argument('--duration', type=float, default=20.0, help='s per run (storm: 10)')
     parser.add_argument('--scenario', nargs='+', default=['clients', 'nan', 'storm'])
+    parser.add_argument(
+        '--node',
+        default=str(PREFIX / 'bin' / 'drillstring-sim'),
+        help='the command that runs the node (another build, for a control run)',
+    )
     args, rest = parser.parse_known_args()
     if args.role:
         params = [float(a) for a in rest]
@@ -320,7 +342,7 @@ def main() -> int:
         for k in range(args.runs):
             for scenario in args.scenario:
                 duration = 10.0 if scenario == 'storm' else args.duration
-                r = one_run(env, scenario, duration)
+                r = one_run(env, scenario, duration, shlex.split(args.node))
                 failures += not r['ok']
                 print(f'run {k + 1}: {describe(r)}', flush=True)
     return 1 if failures else 0

@@ -1,13 +1,16 @@
 """The ROS 2 node ``drillstring_sim``: the simulator on the ROS graph, paced to wall time.
 
 A thin rclpy shell around :class:`~drillstring_ros.ros.stepping.SteppingLoop`, which owns the
-simulator on its own thread. The ROS side (commands, ``~/pause``, parameters, the diagnostics
-timer) runs in a single-threaded executor spinning on a thread of its own; its callbacks only
-hand small values to the loop and never wait for the model. ``~/reset`` waits until the loop
-has applied the reset (about a millisecond for a new realization, seconds for a new
-configuration), so it has a single-threaded executor and a thread of its own: the other
-callbacks go on meanwhile. ``~/step`` (N control periods while paused) waits the same way in
-the same group. See docs/node.md.
+simulator on its own thread. That thread also takes the command topics itself before each
+control period (:mod:`~drillstring_ros.ros.intake`: no executor serves them) and publishes the
+samples and, about once a second, the diagnostics, so a busy client costs no executor work and
+no other thread takes the GIL for it. The services and parameters run in a single-threaded
+executor spinning on a thread of its own; its callbacks only hand small values to the loop and
+never wait for the model. ``~/reset`` waits until the loop has applied the reset (about a
+millisecond for a new realization, seconds for a new configuration), so it has a
+single-threaded executor and a thread of its own: the other callbacks go on meanwhile.
+``~/step`` (N control periods while paused) waits the same way in the same group. See
+docs/node.md.
 """
 
 from __future__ import annotations
@@ -60,6 +63,7 @@ EXIT_STARTUP = 2
 FLUSH_TIMEOUT = 1.0  # s the last messages wait for the subscribers' acknowledgements
 # The executor thread gives the GIL back to the stepping thread within this (s; Python: 5 ms).
 SWITCH_INTERVAL = 0.0005
+DIAGNOSTICS_PERIOD = 1.0  # s of wall time between /diagnostics reports
 
 
 class GroupExecutor(SingleThreadedExecutor):
@@ -121,7 +125,7 @@ class SimNode(Node):
         except SinkError as exc:
             raise StartupError(str(exc)) from None
         self._loop = SteppingLoop(
-            sim, values, self._publish, sinks, self.get_logger(), stop, intake=self.intake.poll
+            sim, values, self._publish, sinks, self.get_logger(), stop, intake=self._intake
         )
         self._loop.testbed.publish_metrics = MetricsPublisher(self)
         self._table.on_change = self._on_change
@@ -143,7 +147,7 @@ class SimNode(Node):
             Step, '~/step', self._on_step, qos_profile=services, callback_group=self.reset_group
         )
         self._reporting = threading.Lock()
-        self._timer = self.create_timer(1.0, self._on_diagnostics)
+        self._next_report = time.monotonic() + DIAGNOSTICS_PERIOD
         self._thread = threading.Thread(target=self._loop.run, name='drillstring_sim_step')
 
     def _publish(self, sample: Sample, lateral: bool) -> None:
@@ -189,6 +193,15 @@ class SimNode(Node):
         self.get_logger().info(response.message)
         return response
 
+    def _intake(self) -> None:
+        """The stepping thread before each control period (and while paused): take the commands
+        received, publish the diagnostics when due (no other thread holds the GIL for them)."""
+        self.intake.poll()
+        now = time.monotonic()
+        if now >= self._next_report:
+            self._next_report = now + DIAGNOSTICS_PERIOD
+            self._on_diagnostics()
+
     def _on_diagnostics(self) -> None:
         loop = self._loop
         with self._reporting:
@@ -221,7 +234,6 @@ class SimNode(Node):
         self._loop.wake.set()
         if self._thread.is_alive():
             self._thread.join()
-        self._timer.cancel()
         self._on_diagnostics()  # the last report, published and recorded even for short runs
         self._out.flush(FLUSH_TIMEOUT)
         self._loop.finish()

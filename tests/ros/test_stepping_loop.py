@@ -53,7 +53,7 @@ class Run:
     """A loop on the default scenario with a fake clock; ``published`` holds (node time, fake
     wall time, sample, lateral) of every sample."""
 
-    def __init__(self, sim: Simulator | None = None, **values) -> None:
+    def __init__(self, sim: Simulator | None = None, intake=lambda: None, **values) -> None:
         self.time = FakeTime()
         self.published: list[tuple[float, float, object, bool]] = []
         self.metrics: list = []
@@ -71,6 +71,7 @@ class Run:
             clock=self.time,
             cpu_clock=self.time,
             wait=self.time.wait,
+            intake=intake,
         )
         self.loop.testbed.publish_metrics = self.metrics.append
 
@@ -203,6 +204,24 @@ def test_commands_apply_at_the_next_period_and_rejections_are_counted_and_thrott
             assert sample.top_setpoint == CONFIG.operation.top_speed
         elif wall > start + 0.5 + 1e-9:
             assert sample.top_setpoint == 8.0
+
+
+def test_the_intake_runs_before_every_period_and_its_commands_apply_in_that_period():
+    seen: list[float] = []  # node time when the intake runs
+
+    def intake() -> None:
+        seen.append(run.loop.snapshot().stats.node_time)
+        if len(seen) == 50:
+            run.loop.command(9.0)
+
+    run = Run(duration=1.0, intake=intake)
+    run.run()
+    t = stamps(run)
+    assert len(run.published) == 101
+    np.testing.assert_array_equal(seen, t[:-1])  # once before each of the 100 periods
+    setpoints = [p[2].top_setpoint for p in run.published]
+    assert setpoints[:50] == [CONFIG.operation.top_speed] * 50
+    assert setpoints[50:] == [9.0] * 51  # from the period that followed the intake
 
 
 def test_a_new_germ_keeps_the_model_and_a_new_time_step_rebuilds_it():

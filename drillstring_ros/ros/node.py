@@ -1,13 +1,16 @@
 """The ROS 2 node ``drillstring_sim``: the simulator on the ROS graph, paced to wall time.
 
 A thin rclpy shell around :class:`~drillstring_ros.ros.stepping.SteppingLoop`, which owns the
-simulator on its own thread. The ROS side (commands, ``~/pause``, parameters, the diagnostics
-timer) runs in a single-threaded executor spinning on a thread of its own; its callbacks only
-hand small values to the loop and never wait for the model. ``~/reset`` waits until the loop
-has applied the reset (about a millisecond for a new realization, seconds for a new
-configuration), so it has a single-threaded executor and a thread of its own: the other
-callbacks go on meanwhile. ``~/step`` (N control periods while paused) waits the same way in
-the same group. See docs/node.md.
+simulator on its own thread. That thread also takes the command topics itself before each
+control period (:mod:`~drillstring_ros.ros.intake`: no executor serves them) and publishes the
+samples and, about once a second, the diagnostics, so a busy client costs no executor work and
+no other thread takes the GIL for it. The services and parameters run in a single-threaded
+executor spinning on a thread of its own; its callbacks only hand small values to the loop and
+never wait for the model. ``~/reset`` waits until the loop has applied the reset (about a
+millisecond for a new realization, seconds for a new configuration), so it has a
+single-threaded executor and a thread of its own: the other callbacks go on meanwhile.
+``~/step`` (N control periods while paused) waits the same way in the same group. See
+docs/node.md.
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ from drillstring_ros.recorders import schemas
 from drillstring_ros.recorders.output import exit_code
 from drillstring_ros.recorders.sinks import SinkError, open_sinks
 from drillstring_ros.ros.diagnostics import DiagnosticsWindow, flatten, summary_text
+from drillstring_ros.ros.intake import Intake
 from drillstring_ros.ros.messages import (
     DEPTH,
     SERVICE_DEPTH,
@@ -60,16 +64,17 @@ EXIT_STARTUP = 2
 FLUSH_TIMEOUT = 1.0  # s the last messages wait for the subscribers' acknowledgements
 # The executor thread gives the GIL back to the stepping thread within this (s; Python: 5 ms).
 SWITCH_INTERVAL = 0.0005
+DIAGNOSTICS_PERIOD = 1.0  # s of wall time between /diagnostics reports
 
 
 class GroupExecutor(SingleThreadedExecutor):
-    """A single-threaded executor of the callbacks of ``group`` only (``others``: of every other
+    """A single-threaded executor of the callbacks of ``groups`` only (``others``: of every other
     group). A node belongs to one executor (``add_node``); a second one serves a group of it
     beside the first (``serve``), so that a waiting callback blocks only its own executor."""
 
-    def __init__(self, group: CallbackGroup, others: bool = False) -> None:
+    def __init__(self, groups: tuple[CallbackGroup, ...], others: bool = False) -> None:
         super().__init__()
-        self._group = group
+        self._groups = groups
         self._others = others
         self._served: list[Node] = []
 
@@ -81,7 +86,7 @@ class GroupExecutor(SingleThreadedExecutor):
         return super().get_nodes() + self._served
 
     def can_execute(self, entity) -> bool:
-        mine = (entity.callback_group is self._group) != self._others
+        mine = (entity.callback_group in self._groups) != self._others
         return mine and super().can_execute(entity)
 
 
@@ -99,10 +104,11 @@ class SimNode(Node):
         self._out = Publishers(self, origin)
         self._out.clock.set(values['publish_clock'])
         self._views = Views(self, stamp(0.0, origin), float(sim.node_positions[-1]))
-        commands = self.create_subscription(
+        self.intake = Intake(self)
+        commands = self.intake.subscribe(
             TopDriveCommand, schemas.SPEED_CMD.node_name, self._on_command, reliable(DEPTH)
         )
-        wobs = self.create_subscription(
+        wobs = self.intake.subscribe(
             WobCommand, schemas.WOB_CMD.node_name, self._on_wob_command, reliable(DEPTH)
         )
         metrics = MetricsPublisher(self, origin)
@@ -129,7 +135,9 @@ class SimNode(Node):
             )
         except SinkError as exc:
             raise StartupError(str(exc)) from None
-        self._loop = SteppingLoop(sim, values, self._publish, sinks, self.get_logger(), stop)
+        self._loop = SteppingLoop(
+            sim, values, self._publish, sinks, self.get_logger(), stop, intake=self._intake
+        )
         self._loop.testbed.publish_metrics = metrics
         self._table.on_change = self._on_change
         self._window = DiagnosticsWindow()
@@ -147,7 +155,7 @@ class SimNode(Node):
             Step, '~/step', self._on_step, qos_profile=services, callback_group=self.reset_group
         )
         self._reporting = threading.Lock()
-        self._timer = self.create_timer(1.0, self._on_diagnostics)
+        self._next_report = time.monotonic() + DIAGNOSTICS_PERIOD
         self._thread = threading.Thread(target=self._loop.run, name='drillstring_sim_step')
 
     def _publish(self, sample: Sample, lateral: bool) -> None:
@@ -192,6 +200,15 @@ class SimNode(Node):
         self.get_logger().info(response.message)
         return response
 
+    def _intake(self) -> None:
+        """The stepping thread before each control period (and while paused): take the commands
+        received, publish the diagnostics when due (no other thread holds the GIL for them)."""
+        self.intake.poll()
+        now = time.monotonic()
+        if now >= self._next_report:
+            self._next_report = now + DIAGNOSTICS_PERIOD
+            self._on_diagnostics()
+
     def _on_diagnostics(self) -> None:
         loop = self._loop
         with self._reporting:
@@ -224,7 +241,6 @@ class SimNode(Node):
         self._loop.wake.set()
         if self._thread.is_alive():
             self._thread.join()
-        self._timer.cancel()
         self._on_diagnostics()  # the last report, published and recorded even for short runs
         self._out.flush(FLUSH_TIMEOUT)
         self._loop.finish()
@@ -283,8 +299,9 @@ def run(argv: list[str] | None = None) -> int:
         except (StartupError, ConfigError) as exc:
             print(f'{NODE_NAME}: {exc}', file=sys.stderr)
             return EXIT_STARTUP
-        resets = GroupExecutor(node.reset_group)
-        others = GroupExecutor(node.reset_group, others=True)
+        resets = GroupExecutor((node.reset_group,))
+        # the command topics are served by no executor: the stepping thread takes them
+        others = GroupExecutor((node.reset_group, node.intake.group), others=True)
         others.add_node(node)
         resets.serve(node)
         # The objects of start-up (numba, scipy, the model: ~130 000) are kept out of the

@@ -49,6 +49,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help='local worker processes (default: all cores; 1 = no subprocess)',
     )
     parser.add_argument(
+        '--batch',
+        type=int,
+        default=None,
+        metavar='B',
+        help='realizations advanced together per worker call (default 8); the results '
+        'depend on it through round-off only',
+    )
+    parser.add_argument(
         '--scheduler',
         default=None,
         metavar='ADDR',
@@ -107,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         spec=spec,
         workers=args.workers,
+        batch=montecarlo.BATCH if args.batch is None else args.batch,
         scheduler=args.scheduler,
         progress=args.progress,
         on_result=on_result,

@@ -197,6 +197,87 @@ def _bit_forces(
     return True, wob0 - wob, -tob, published, tob, mode, w, wob_m, wob
 
 
+@njit(cache=True)
+def begin_step(state, drive, new_drive, drive_params, max_accel, wob_rate, dt):
+    """Top speed (rad/s), static WOB (N) and top angle (rad) at the end of the next step;
+    ``new_drive`` receives the PI drive's state after it (``drive`` empty: kinematic drive)."""
+    speed = state[TOP_SPEED]
+    if drive.size > 0:
+        new_drive[:] = drive
+        new_speed = drive_step(new_drive, drive_params, state[SETPOINT], state[TOP_TORQUE], dt)
+    else:
+        amax = max_accel * dt
+        new_speed = speed + min(max(state[SETPOINT] - speed, -amax), amax)
+    static_wob = state[STATIC_WOB]
+    ramp = wob_rate * dt
+    wob0 = static_wob + min(max(state[WOB_SETPOINT] - static_wob, -ramp), ramp)
+    theta = state[TOP_ANGLE] + 0.5 * dt * (speed + new_speed)
+    return new_speed, wob0, theta
+
+
+@njit(cache=True)
+def accepted(it, change, scale, last_change, contraction, unmeasured, tol, same_contacts):
+    """Whether iteration ``it`` (0-based) of a step ends its fixed point, with the contraction
+    factor and the unmeasured-step count after it (module docstring: the stopping rule)."""
+    if it > 0:
+        contraction = change / last_change
+        unmeasured = 0
+    if change <= tol * scale:
+        return True, contraction, unmeasured
+    if (
+        it == 0
+        and contraction * change <= tol * scale
+        and unmeasured < REMEASURE_STEPS
+        and same_contacts
+    ):
+        return True, contraction, unmeasured + 1
+    return False, contraction, unmeasured
+
+
+@njit(cache=True)
+def commit_step(
+    q, v, a, qk, coef, dt, vel_history, touching, new_touching, state, counters, drive,
+    new_drive, bit_rows, values, iters, unmeasured,
+):
+    """Apply a converged step in place: the coordinates from its displacement ``qk``, the
+    contact flags, the drive and the state slots from ``values`` = (theta, top speed, static
+    WOB, bit mode, bit speed guess, contraction, mean WOB guess, WOB, raw WOB, TOB,
+    top multiplier), and the counters."""
+    a0, a1, beta, gamma, _ = coef
+    theta, new_speed, wob0, mode, w_guess, contraction, wob_guess, wob, wob_raw, tob, mult = (
+        values
+    )
+    vk = a1 * (qk - q) + vel_history
+    ak = a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
+    q[:] = qk
+    v[:] = vk
+    a[:] = ak
+    touching[:] = new_touching
+    state[TIME] += dt
+    state[TOP_ANGLE] = theta
+    state[TOP_SPEED] = new_speed
+    drive[:] = new_drive
+    state[STATIC_WOB] = wob0
+    state[BIT_CONTACT] = mode
+    if mode != OFF_BOTTOM:
+        state[HOLE] = max(state[HOLE], (bit_rows @ qk)[AXIAL])
+    state[BIT_SPEED_GUESS] = w_guess
+    state[CONTRACTION] = contraction
+    state[MEAN_WOB_GUESS] = wob_guess
+    state[WOB] = wob
+    state[LAST_RAW_WOB] = wob_raw
+    state[TOB] = tob
+    # The trapezoidal rule leaves a period-2 oscillation in the multiplier of an imposed
+    # rotation (index-3 constraint); the mean of consecutive multipliers is the torque.
+    state[TOP_TORQUE] = 0.5 * (state[LAST_MULTIPLIER] + mult)
+    state[LAST_MULTIPLIER] = mult
+    counters[LAST_ITERATIONS] = iters
+    counters[ITERATIONS] += iters
+    counters[MAX_ITERATIONS] = max(counters[MAX_ITERATIONS], iters)
+    counters[STEPS] += 1
+    counters[UNMEASURED_STEPS] = unmeasured
+
+
 @njit(cache=True, nogil=True)  # releases the GIL: the node's executor threads run meanwhile
 def run_steps(
     n_steps,
@@ -243,20 +324,11 @@ def run_steps(
     bit_rows = np.ascontiguousarray(bit_modes.T)
     new_touching = np.zeros(touching.size, dtype=np.bool_)
     bit_force = np.zeros(2)
-    pi_drive = drive.size > 0
     new_drive = drive.copy()
     for n in range(n_steps):
-        speed = state[TOP_SPEED]
-        if pi_drive:
-            new_drive[:] = drive
-            new_speed = drive_step(new_drive, drive_params, state[SETPOINT], state[TOP_TORQUE], dt)
-        else:
-            amax = max_accel * dt
-            new_speed = speed + min(max(state[SETPOINT] - speed, -amax), amax)
-        static_wob = state[STATIC_WOB]
-        ramp = wob_rate * dt
-        wob0 = static_wob + min(max(state[WOB_SETPOINT] - static_wob, -ramp), ramp)
-        theta = state[TOP_ANGLE] + 0.5 * dt * (speed + new_speed)
+        new_speed, wob0, theta = begin_step(
+            state, drive, new_drive, drive_params, max_accel, wob_rate, dt
+        )
         vel_history = (1.0 - gamma / beta) * v + dt * (1.0 - gamma / (2.0 * beta)) * a
         history = block_matvec(Mr_b, idx, a0 * q + v / (beta * dt) + (0.5 / beta - 1.0) * a)
         history += block_matvec(Cr_b, idx, a1 * q - vel_history)
@@ -309,55 +381,23 @@ def run_steps(
             change = np.sqrt(np.sum((q_new - qk) ** 2))
             scale = np.sqrt(np.sum((q_new - q) ** 2)) + 1e-300
             qk = q_new
-            if it > 0:
-                contraction = change / last_change
-                unmeasured = 0
-            if change <= tol * scale:
-                converged = True
-                break
-            if (
-                it == 0
-                and contraction * change <= tol * scale
-                and unmeasured < REMEASURE_STEPS
-                and mode == state[BIT_CONTACT]
-                and np.all(new_touching == touching)
-            ):
-                converged = True
-                unmeasured += 1
+            converged, contraction, unmeasured = accepted(
+                it, change, scale, last_change, contraction, unmeasured, tol,
+                mode == state[BIT_CONTACT] and np.all(new_touching == touching),
+            )
+            if converged:
                 break
             last_change = change
         if not converged or not np.all(np.isfinite(qk)):
             return n
-        vk = a1 * (qk - q) + vel_history
-        ak = a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
         top_torque = theta * top_stiffness - r_top @ (rhs + bit_modes @ bit_force)
-        q[:] = qk
-        v[:] = vk
-        a[:] = ak
-        touching[:] = new_touching
-        state[TIME] += dt
-        state[TOP_ANGLE] = theta
-        state[TOP_SPEED] = new_speed
-        drive[:] = new_drive
-        state[STATIC_WOB] = wob0
-        state[BIT_CONTACT] = mode
-        if mode != OFF_BOTTOM:
-            state[HOLE] = max(state[HOLE], (bit_rows @ qk)[AXIAL])
-        state[BIT_SPEED_GUESS] = w_guess
-        state[CONTRACTION] = contraction
-        state[MEAN_WOB_GUESS] = wob_guess
-        state[WOB] = wob
-        state[LAST_RAW_WOB] = wob_raw
-        state[TOB] = tob
-        # The trapezoidal rule leaves a period-2 oscillation in the multiplier of an imposed
-        # rotation (index-3 constraint); the mean of consecutive multipliers is the torque.
-        state[TOP_TORQUE] = 0.5 * (state[LAST_MULTIPLIER] + top_torque)
-        state[LAST_MULTIPLIER] = top_torque
-        counters[LAST_ITERATIONS] = iters
-        counters[ITERATIONS] += iters
-        counters[MAX_ITERATIONS] = max(counters[MAX_ITERATIONS], iters)
-        counters[STEPS] += 1
-        counters[UNMEASURED_STEPS] = unmeasured
+        commit_step(
+            q, v, a, qk, coef, dt, vel_history, touching, new_touching, state, counters,
+            drive, new_drive, bit_rows,
+            (theta, new_speed, wob0, mode, w_guess, contraction, wob_guess, wob, wob_raw, tob,
+             top_torque),
+            iters, unmeasured,
+        )
     return n_steps
 
 

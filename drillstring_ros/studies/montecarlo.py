@@ -3,19 +3,21 @@
 Realization i of a run seeded ``seed`` is ``Simulator(config with delta, seed, realization=i)``
 and depends on (seed, i) alone; the mean model is the same configuration with delta = 0.
 Each realization is recorded at ``spec.sample_dt`` and reduced where it runs
-(``ensemble.summarize``), so only small summaries travel back. Realizations run in batches on
-local processes (``workers``), or on a Dask cluster (``scheduler='tcp://host:port'``); a batch
-builds its model once and draws each realization's germ with ``Simulator.reset``, which gives
-the fresh simulator's results bit for bit. Results are aggregated in realization order, so the
-statistics do not depend on the number of workers.
-A realization whose simulation raises ``SolverError`` is recorded as failed.
+(``ensemble.summarize``), so only small summaries travel back. The tasks (mean model first) are
+cut into consecutive batches of ``batch`` realizations, each advanced together in one vectorized
+state (``dynamics.batch``), on local processes (``workers``, forked from one server that has
+imported the simulator stack) or on a Dask cluster (``scheduler='tcp://host:port'``). Each
+process builds its batch (one modal basis) once and redraws the germs with
+``Simulator.reset``. A batch's results depend on the batch size only (through the round-off of
+its matrix-matrix products), never on the number of workers, and they are aggregated in
+realization order. A realization whose simulation fails is recorded as failed; the others of
+its batch go on.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import importlib.util
-import math
 import os
 import sys
 import time
@@ -29,7 +31,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from drillstring_ros.config import Config
-from drillstring_ros.dynamics.evolve import control_steps, evolve
+from drillstring_ros.dynamics.evolve import control_steps
 from drillstring_ros.dynamics.germ import check_delta
 from drillstring_ros.studies.ensemble import (
     Ensemble,
@@ -41,10 +43,10 @@ from drillstring_ros.studies.ensemble import (
 )
 
 if TYPE_CHECKING:
-    from drillstring_ros.dynamics.simulator import Simulator
+    from drillstring_ros.dynamics.batch import Batch
 
 MEAN_MODEL = -1  # realization index of the mean model (delta = 0)
-BATCHES_PER_WORKER = 4  # batches of realizations handed to each worker (load balance)
+BATCH = 8  # realizations advanced together (the mean model is one of the first batch)
 
 
 @dataclass(frozen=True)
@@ -64,73 +66,72 @@ def with_delta(config: Config, delta: float, seed: int | None = None) -> Config:
     return dataclasses.replace(config, uncertainty=u)
 
 
-def record(sim: Simulator, spec: RecordSpec) -> dict[str, np.ndarray]:
-    """Step ``sim`` from its current time for spec.duration s, sampled every spec.sample_dt s.
-
-    Returns the spec.n_samples-long arrays summarize() needs; ``radial`` is taken at the node
-    nearest spec.x_radial. SolverError propagates, with the time reached in ``sim.time``.
-    """
-    n = spec.n_samples
+def record(batch: Batch, spec: RecordSpec) -> dict[str, np.ndarray]:
+    """Step the running rows of ``batch`` from the start for spec.duration s, sampled every
+    spec.sample_dt s. Returns (R, spec.n_samples) arrays of what summarize() needs; ``radial``
+    is taken at the node nearest spec.x_radial. A failed row's record ends at its failure."""
+    sim = batch.sims[0]
     node = int(np.argmin(np.abs(sim.node_positions - spec.x_radial)))
-    names = ('bit_speed', 'rop', 'wob', 'torque', 'depth')
-    out = {k: np.empty(n) for k in (*names, 'radial')}
-    out['on_bottom'] = np.empty(n, dtype=bool)
-    out['stalled'] = np.empty(n, dtype=bool)
-    until = sim.time + (n - 1) * spec.sample_dt
-    for k, (s, _) in enumerate(evolve(sim, 1.0 / spec.sample_dt, until=until, profiles=False)):
-        for name in names:
-            out[name][k] = getattr(s, name)
-        out['radial'][k] = sim.radial_at(node)
-        out['on_bottom'][k] = s.on_bottom
-        out['stalled'][k] = s.stalled
+    steps = control_steps(sim.dt, 1.0 / spec.sample_dt)
+    out = {}
+    for k in range(spec.n_samples):
+        if k:
+            batch.advance(steps)
+        for name, values in batch.signals(node).items():
+            if name not in out:
+                out[name] = np.empty((len(values), spec.n_samples), dtype=values.dtype)
+            out[name][:, k] = values
     return out
 
 
-def _simulate(sim: Simulator | None, task: Task) -> tuple[Simulator, Summary]:
-    """Simulate one task on ``sim`` (reset to the task's germ) or on a new Simulator when
-    ``sim`` is None or holds another model; returns the simulator used and the Summary."""
-    from drillstring_ros.dynamics.simulator import Simulator, SolverError  # numba: workers only
-
-    start = time.perf_counter()
-    cfg = task.config
-    delta = cfg.uncertainty.delta
-    realization = max(task.realization, 0)
-    with threadpool_limits(limits=1):  # the same arithmetic whatever the process layout
-        if sim is None or with_delta(sim.config, 0.0, 0) != with_delta(cfg, 0.0, 0):
-            sim = Simulator(cfg, seed=task.seed, realization=realization)
-        else:
-            sim.reset(seed=task.seed, realization=realization, delta=delta)
-        try:
-            hist = record(sim, task.spec)
-        except SolverError as exc:
-            return sim, failed_summary(
-                task.realization,
-                delta,
-                sim.germ,
-                f'SolverError: {exc}',
-                sim.time,
-                time.perf_counter() - start,
-            )
-    summary = summarize(
-        hist, task.spec, task.realization, delta, sim.germ, time.perf_counter() - start
-    )
-    if task.spec.keep_history:
-        hist['time'] = np.arange(task.spec.n_samples) * task.spec.sample_dt
-        summary = dataclasses.replace(summary, history=hist)
-    return sim, summary
+_WORKER_BATCH: list[Batch] = []  # this process's batch, kept from call to call
 
 
-def _summaries(tasks: list[Task]) -> Iterator[Summary]:
-    """Summaries of ``tasks`` in order, on one Simulator reset from task to task."""
-    sim = None
-    for task in tasks:
-        sim, summary = _simulate(sim, task)
-        yield summary
+def _batch_for(tasks: list[Task]) -> Batch:
+    """A Batch of at least len(tasks) rows for the tasks' model: this process's last one when
+    it fits, else one built on a single modal basis."""
+    from drillstring_ros.dynamics.batch import Batch  # numba: workers only
+    from drillstring_ros.dynamics.simulator import Simulator
+
+    model = with_delta(tasks[0].config, 0.0, 0)
+    if _WORKER_BATCH:
+        batch = _WORKER_BATCH[0]
+        if len(batch.sims) >= len(tasks) and with_delta(batch.sims[0].config, 0.0, 0) == model:
+            return batch
+    first = Simulator(model)
+    sims = [first] + [Simulator(model, basis=first.basis) for _ in tasks[1:]]
+    _WORKER_BATCH[:] = [Batch(sims)]
+    return _WORKER_BATCH[0]
 
 
 def run_batch(tasks: list[Task]) -> list[Summary]:
-    """Simulate a batch of realizations and reduce each to its Summary (runs in a worker)."""
-    return list(_summaries(tasks))
+    """Simulate tasks of one model together (a worker's unit) and reduce each to its Summary,
+    in order. A realization whose simulation fails is recorded as failed, the others go on."""
+    start = time.perf_counter()
+    spec = tasks[0].spec
+    with threadpool_limits(limits=1):  # the same arithmetic whatever the process layout
+        batch = _batch_for(tasks)
+        batch.reset([(t.seed, max(t.realization, 0), t.config.uncertainty.delta) for t in tasks])
+        hist = record(batch, spec)
+    wall = (time.perf_counter() - start) / len(tasks)
+    out = []
+    for r, task in enumerate(tasks):
+        delta = task.config.uncertainty.delta
+        germ = batch.sims[r].germ
+        if batch.errors[r] is not None:
+            out.append(
+                failed_summary(
+                    task.realization, delta, germ, batch.errors[r], batch.failed_at[r], wall
+                )
+            )
+            continue
+        row = {name: values[r] for name, values in hist.items()}
+        summary = summarize(row, spec, task.realization, delta, germ, wall)
+        if spec.keep_history:
+            row['time'] = np.arange(spec.n_samples) * spec.sample_dt
+            summary = dataclasses.replace(summary, history=row)
+        out.append(summary)
+    return out
 
 
 def run_task(task: Task) -> Summary:
@@ -138,9 +139,8 @@ def run_task(task: Task) -> Summary:
     return run_batch([task])[0]
 
 
-def _batches(tasks: list[Task], workers: int) -> list[tuple[int, list[Task]]]:
-    """Consecutive batches of ``tasks`` with the index of their first task."""
-    size = max(1, math.ceil(len(tasks) / (BATCHES_PER_WORKER * workers)))
+def _batches(tasks: list[Task], size: int) -> list[tuple[int, list[Task]]]:
+    """Consecutive batches of ``size`` tasks with the index of their first task."""
     return [(i, tasks[i : i + size]) for i in range(0, len(tasks), size)]
 
 
@@ -192,28 +192,36 @@ def _table_row(s: Summary) -> dict:
     return row
 
 
-def _on_local_processes(tasks: list[Task], workers: int) -> Iterator[tuple[int, Summary]]:
-    """(task index, Summary) as they finish on ``workers`` spawned processes (1: here)."""
+def _on_local_processes(
+    batches: list[tuple[int, list[Task]]], workers: int
+) -> Iterator[tuple[int, Summary]]:
+    """(task index, Summary) as the batches finish on ``workers`` processes (1: here).
+
+    The workers fork from a server process that has imported the simulator stack once."""
     if workers == 1:
-        yield from enumerate(_summaries(tasks))
+        for first, batch in batches:
+            yield from enumerate(run_batch(batch), start=first)
         return
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context('spawn'))
+    ctx = get_context('forkserver')
+    ctx.set_forkserver_preload(['drillstring_ros.dynamics.batch'])
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
     try:
-        futures = {pool.submit(run_batch, b): i for i, b in _batches(tasks, workers)}
+        futures = {pool.submit(run_batch, b): i for i, b in batches}
         for fut in as_completed(futures):
             yield from enumerate(fut.result(), start=futures[fut])
     finally:  # on an error or an interrupt, drop what has not started
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _on_dask(tasks: list[Task], scheduler: str, info: dict) -> Iterator[tuple[int, Summary]]:
-    """(task index, Summary) as they finish on a Dask cluster; sets info['workers']."""
+def _on_dask(
+    batches: list[tuple[int, list[Task]]], scheduler: str, info: dict
+) -> Iterator[tuple[int, Summary]]:
+    """(task index, Summary) as the batches finish on a Dask cluster; sets info['workers']."""
     from distributed import Client
     from distributed import as_completed as dask_completed
 
     with Client(scheduler, set_as_default=False) as client:
         info['workers'] = len(client.scheduler_info()['workers'])
-        batches = _batches(tasks, max(info['workers'], 1))
         futures = client.map(run_batch, [b for _, b in batches], pure=False)
         index = {f.key: i for f, (i, _) in zip(futures, batches, strict=True)}
         for fut in dask_completed(futures, loop=client.loop):
@@ -254,13 +262,15 @@ def run(
     seed: int | None = None,
     spec: RecordSpec | None = None,
     workers: int | None = None,
+    batch: int = BATCH,
     scheduler: str | None = None,
     progress: bool | None = None,
     on_result: Callable[[Summary], None] | None = None,
 ) -> MonteCarloResult:
     """Run the mean model and ``realizations`` realizations of dispersion ``delta``.
 
-    ``seed`` None takes the configuration's uncertainty.seed. ``workers`` local processes
+    ``seed`` None takes the configuration's uncertainty.seed. ``batch`` realizations are
+    advanced together (the results depend on it through round-off). ``workers`` local processes
     (default: all cores; 1 = in this process) unless ``scheduler`` names a Dask scheduler
     (``tcp://host:port``). ``progress`` None shows a bar only on a terminal outside CI.
     ``on_result`` is called with each Summary in realization order (with its full record in
@@ -271,6 +281,7 @@ def run(
     realizations = _integer('realizations', realizations, 1)
     seed = _integer('seed', config.uncertainty.seed if seed is None else seed, 0)
     workers = _integer('workers', (os.cpu_count() or 1) if workers is None else workers, 1)
+    batch = _integer('batch', batch, 1)
     if scheduler is not None and '://' not in scheduler:
         raise ValueError(f'scheduler must be an address like tcp://HOST:PORT, got {scheduler!r}')
     if scheduler is not None and importlib.util.find_spec('distributed') is None:
@@ -284,10 +295,11 @@ def run(
     tasks += [Task(realization_config, spec, seed, i) for i in range(realizations)]
     start = time.perf_counter()
     info = {'workers': workers}
+    batches = _batches(tasks, batch)
     if scheduler:
-        stream = _on_dask(tasks, scheduler, info)
+        stream = _on_dask(batches, scheduler, info)
     else:
-        stream = _on_local_processes(tasks, workers)
+        stream = _on_local_processes(batches, workers)
     arrived: dict[int, Summary] = {}
     ensemble: Ensemble | None = None
     table: list[dict] = []

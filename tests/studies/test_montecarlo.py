@@ -5,8 +5,8 @@ import pytest
 
 import drillstring_ros as ds
 from drillstring_ros.config import replace
+from drillstring_ros.dynamics.batch import Batch
 from drillstring_ros.dynamics.germ import germ_for
-from drillstring_ros.dynamics.simulator import SolverError
 from drillstring_ros.studies import montecarlo
 from drillstring_ros.studies.ensemble import RecordSpec
 
@@ -85,21 +85,32 @@ def test_bit_speed_spectrum_more_dispersed_at_larger_delta(config):
 
 
 def test_solver_error_is_recorded_as_failed(config, monkeypatch):
-    real = montecarlo.record
+    real = Batch.advance
 
-    def failing(sim, spec):
-        if sim.realization == 1 and sim.config.uncertainty.delta > 0:
-            sim.step(0.5)
-            raise SolverError('forced failure')
-        return real(sim, spec)
+    def poisoning(batch, n_steps):  # realization 1 (row 2 after the mean model) at 0.5 s
+        if batch.sims[0].time >= 0.5 - 1e-9 and not batch.failed[2]:
+            batch.rows['_q'][2, :] = np.nan
+        real(batch, n_steps)
 
-    monkeypatch.setattr(montecarlo, 'record', failing)
+    monkeypatch.setattr(Batch, 'advance', poisoning)
     res = montecarlo.run(config, 0.1, 3, seed=1, spec=SPEC, workers=1)
     assert [r['failed'] for r in res.table] == [False, True, False]
-    assert res.stats.failed == [(1, 'SolverError: forced failure', pytest.approx(0.5))]
+    [(index, error, failed_at)] = res.stats.failed
+    assert index == 1 and error.startswith('SolverError') and failed_at == pytest.approx(0.5)
     np.testing.assert_array_equal(res.stats.realizations, [0, 2])
     js = res.stats.to_json()
     assert js['realizations'] == 2 and js['failed'][0]['realization'] == 1
+
+
+def test_batch_size_changes_results_by_round_off_only(config, local_run):
+    """Batches of 2 on 1 and 2 workers: the same bits; against one batch: round-off."""
+    one = montecarlo.run(config, 0.1, 4, seed=11, spec=SPEC, workers=1, batch=2)
+    two = montecarlo.run(config, 0.1, 4, seed=11, spec=SPEC, workers=2, batch=2)
+    assert rows(one) == rows(two)
+    for k in local_run.stats.windows:
+        np.testing.assert_array_equal(one.stats.windows[k], two.stats.windows[k])
+        ref = local_run.stats.windows[k]
+        assert np.abs(one.stats.windows[k] - ref).max() <= 1e-9 * np.abs(ref).max(), k
 
 
 def test_quiet_without_a_terminal(config, capsys):
@@ -117,6 +128,8 @@ def test_bad_arguments(config):
         montecarlo.run(config, 0.1, 1, seed=-1, spec=SPEC)
     with pytest.raises(ValueError, match='workers'):
         montecarlo.run(config, 0.1, 1, workers=0, spec=SPEC)
+    with pytest.raises(ValueError, match='batch'):
+        montecarlo.run(config, 0.1, 1, batch=0, spec=SPEC)
     for bad in (2.5, True, '3'):
         with pytest.raises(ValueError, match='realizations must be an integer'):
             montecarlo.run(config, 0.1, bad, spec=SPEC)

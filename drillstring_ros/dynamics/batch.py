@@ -1,0 +1,140 @@
+"""R realizations of one model advanced together (``batch_steps.run_batch_steps``).
+
+A Batch holds the state of R simulators of the same configuration (they differ in their germ:
+seed, realization, delta) as rows of shared arrays; each simulator steps its own row in place,
+so a row whose batched step fails is retried alone by its simulator (``Simulator.step``'s step
+halving). A row that cannot be recovered is failed: it keeps its last good state and its
+error, and the others go on. Batches run at a constant WOB setpoint.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drillstring_ros.dynamics import state as slot
+from drillstring_ros.dynamics.batch_steps import run_batch_steps
+from drillstring_ros.dynamics.bitrock import STALLED
+from drillstring_ros.dynamics.integrator import AXIAL, ROTATION
+from drillstring_ros.dynamics.simulator import Simulator, SolverError
+
+_ROWS = ('_q', '_v', '_a', '_st', '_counters', '_touching', '_drive')
+
+
+class Batch:
+    """Simulators of one configuration stepped together; ``errors[r]`` is the SolverError
+    message of a failed row (None while it runs), ``failed_at[r]`` its time (s)."""
+
+    def __init__(self, sims: list[Simulator]) -> None:
+        if not sims:
+            raise ValueError('a batch needs at least one simulator')
+        self.sims = list(sims)
+        self.rows = {
+            name: np.empty((len(sims), *getattr(sims[0], name).shape), getattr(sims[0], name).dtype)
+            for name in _ROWS
+        }
+        self.failed = np.zeros(len(sims), dtype=bool)
+        self.errors: list[str | None] = [None] * len(sims)
+        self.failed_at = np.full(len(sims), np.nan)
+        for r in range(len(sims)):
+            self._bind(r)
+
+    def _bind(self, r: int) -> None:
+        """Copy simulator r's state into row r and make the simulator step that row."""
+        sim = self.sims[r]
+        for name, rows in self.rows.items():
+            if rows.size:  # (the kinematic drive has no state: the simulator keeps its own)
+                rows[r] = getattr(sim, name)
+                setattr(sim, name, rows[r])
+
+    def reset(self, germs: list[tuple[int, int, float]]) -> None:
+        """Row r back to the initial state of (seed, realization, delta) ``germs[r]``; rows
+        beyond len(germs) are failed (idle)."""
+        self.failed[:] = True
+        self.errors = [None] * len(self.sims)
+        self.failed_at[:] = np.nan
+        for r, (seed, realization, delta) in enumerate(germs):
+            self.sims[r].reset(seed=seed, realization=realization, delta=delta)
+            self._bind(r)
+            self.failed[r] = False
+
+    @property
+    def germs(self) -> np.ndarray:
+        """(R, 3) entries (g11, g12, g22) of each row's germ."""
+        return np.array([tuple(s.law.germ) for s in self.sims], dtype=float)
+
+    def advance(self, n_steps: int) -> None:
+        """Advance every running row by ``n_steps`` steps of dt."""
+        st = self.rows['_st']
+        running = ~self.failed
+        if np.any(st[running, slot.STATIC_WOB] != st[running, slot.WOB_SETPOINT]):
+            raise ValueError('a batch steps at a constant WOB setpoint')
+        sim = self.sims[0]
+        ig = sim.config.integrator
+        germs = self.germs
+        args = (
+            sim._Mr_b,
+            sim._Cr_b,
+            sim._idx,
+            sim._bit_modes,
+            sim._top_modes,
+            *sim._operators(sim.dt).args(),
+            sim.max_top_accel,
+            sim._drive_params,
+            sim._operation.wob_rate,
+            sim.law.params,
+            germs,
+            ig.tolerance,
+            ig.max_iterations,
+            sim.forces.args(),
+        )
+        rows = self.rows
+        while n_steps > 0:
+            before = self.failed.copy()
+            done = run_batch_steps(
+                n_steps,
+                sim.dt,
+                rows['_q'],
+                rows['_v'],
+                rows['_a'],
+                st,
+                rows['_counters'],
+                rows['_touching'],
+                rows['_drive'],
+                self.failed,
+                *args,
+            )
+            n_steps -= done
+            for r in np.flatnonzero(self.failed & ~before):
+                self._recover(r)
+            if done == 0:
+                break
+
+    def _recover(self, r: int) -> None:
+        """Retry row r's failed step on its own simulator; fail the row if that fails too."""
+        sim = self.sims[r]
+        try:
+            sim._run(1, sim.dt, 0)
+        except SolverError as exc:
+            self.errors[r] = f'SolverError: {exc}'
+            self.failed_at[r] = sim.time
+            return
+        self.failed[r] = False
+
+    def signals(self, node: int) -> dict[str, np.ndarray]:
+        """The recorded signals of every row now (R,): bit speed (rad/s), ROP (m/s), WOB (N),
+        TOB (N m), depth (m), radial displacement of ``node`` (m), on bottom, stalled."""
+        sim = self.sims[0]
+        st = self.rows['_st']
+        q = self.rows['_q']
+        bit = self.rows['_v'] @ sim._bit_modes
+        hole0 = np.array([s._hole0 for s in self.sims])
+        return {
+            'bit_speed': bit[:, ROTATION],
+            'rop': bit[:, AXIAL],
+            'wob': st[:, slot.WOB].copy(),
+            'torque': st[:, slot.TOB].copy(),
+            'depth': st[:, slot.HOLE] - hole0,
+            'radial': np.hypot(q @ sim.forces.node_v[node], q @ sim.forces.node_w[node]),
+            'on_bottom': st[:, slot.BIT_CONTACT] > 0.5,
+            'stalled': st[:, slot.BIT_CONTACT] == STALLED,
+        }

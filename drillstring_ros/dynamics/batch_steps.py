@@ -1,0 +1,275 @@
+"""The step loop of ``integrator.run_steps`` on a batch of realizations (compiled).
+
+The rows of Q, V, A (R, n) are R realizations of one model that differ only in their bit-rock
+germ. Per step, the linear products of all rows (history, modal <-> nodal projections, the
+constrained solve) are matrix-matrix products; the element kernel, the bit law (with its stall
+Newton) and the fixed-point bookkeeping run per row, each row with its own iteration count: a
+row whose fixed point has stopped is frozen and leaves the products. A row therefore depends on
+the others only through the round-off of a matrix-matrix product against a matrix-vector one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from drillstring_ros.dynamics.bitrock import GermEntries
+from drillstring_ros.dynamics.forces import nodal_forces
+from drillstring_ros.dynamics.integrator import (
+    ROTATION,
+    _bit_forces,
+    accepted,
+    begin_step,
+    commit_step,
+)
+from drillstring_ros.dynamics.state import (
+    BIT_CONTACT,
+    BIT_SPEED_GUESS,
+    CONTRACTION,
+    HOLE,
+    LAST_RAW_WOB,
+    MEAN_WOB_GUESS,
+    UNMEASURED_STEPS,
+)
+
+
+@njit(cache=True)
+def block_rows(blocks, idx, x):
+    """Each row of x (R, n) times a block-diagonal matrix (``integrator.family_blocks``)."""
+    out = np.zeros(x.shape)
+    for k in range(len(idx)):
+        ix = idx[k]
+        if ix.size:
+            out[:, ix] = x[:, ix] @ blocks[k].T
+    return out
+
+
+@njit(cache=True)
+def _nodal_fields(cols, phib, q, v, acc):
+    """Nodal fields of one family for every row: (n_nodes, 3 R), row r's displacement,
+    velocity and acceleration in columns 3 r, 3 r + 1, 3 r + 2."""
+    rows = q.shape[0]
+    m = np.empty((cols.size, 3 * rows))
+    for r in range(rows):
+        for k in range(cols.size):
+            m[k, 3 * r] = q[r, cols[k]]
+            m[k, 3 * r + 1] = v[r, cols[k]]
+            m[k, 3 * r + 2] = acc[r, cols[k]]
+    return phib @ m
+
+
+@njit(cache=True)
+def modal_forces_rows(q, v, acc, fam, tab, consts, wts, contact, flags, work, touching):
+    """Reduced nonlinear forces (R, n) of the rows of q, v, acc (``forces.modal_forces`` per
+    row); ``touching`` (R, n_nodes) is overwritten."""
+    ia, it, iy, iz, phia, phit, phiy, phiz = fam
+    rows = q.shape[0]
+    ua = _nodal_fields(ia, phia, q, v, acc)
+    ut = _nodal_fields(it, phit, q, v, acc)
+    uy = _nodal_fields(iy, phiy, q, v, acc)
+    uz = _nodal_fields(iz, phiz, q, v, acc)
+    fa, ft, fy, fz = work
+    out_a = np.empty((rows, fa.size))
+    out_t = np.empty((rows, ft.size))
+    out_y = np.empty((rows, fy.size))
+    out_z = np.empty((rows, fz.size))
+    for r in range(rows):
+        s = slice(3 * r, 3 * r + 3)
+        nodal_forces(ua[:, s], ut[:, s], uy[:, s], uz[:, s], tab, consts, wts, contact, flags,
+                     work, touching[r])
+        out_a[r] = fa
+        out_t[r] = ft
+        out_y[r] = fy
+        out_z[r] = fz
+    f = np.zeros(q.shape)
+    f[:, ia] = out_a @ phia
+    f[:, it] = out_t @ phit
+    f[:, iy] = out_y @ phiy
+    f[:, iz] = out_z @ phiz
+    return f
+
+
+@njit(cache=True, nogil=True)
+def run_batch_steps(
+    n_steps,
+    dt,
+    Q,
+    V,
+    A,
+    state,
+    counters,
+    touching,
+    drive,
+    failed,
+    Mr_b,
+    Cr_b,
+    idx,
+    bit_modes,
+    top_modes,
+    coef,
+    P_b,
+    c,
+    PB,
+    Wb,
+    r_top,
+    max_accel,
+    drive_params,
+    wob_rate,
+    law_p,
+    germs,
+    tol,
+    max_iter,
+    force_args,
+):
+    """Advance the rows r with ``failed[r]`` False by up to ``n_steps`` steps of dt, in place.
+
+    Arguments as ``integrator.run_steps``, one row per realization: Q, V, A (R, n), state
+    (R, N_STATE), counters (R, N_COUNTERS), touching (R, n_nodes), drive (R, k); ``germs``
+    (R, 3) the germ entries (g11, g12, g22). A row whose step fails (no convergence, bit solve
+    failure) gets ``failed[r]`` True and stays at its last good step; the call then returns
+    after that step. Returns the number of steps taken by the rows that did not fail.
+    """
+    a0, a1, beta, gamma, top_stiffness = coef  # NewmarkCoefficients
+    bit_rows = np.ascontiguousarray(bit_modes.T)
+    PBt = np.ascontiguousarray(PB.T)
+    new_touching = np.zeros(touching.shape, dtype=np.bool_)
+    new_drive = drive.copy()
+    for n in range(n_steps):
+        live = np.flatnonzero(~failed)
+        m = live.size
+        if m == 0:
+            return n
+        q = Q[live]
+        v = V[live]
+        a = A[live]
+        theta = np.empty(m)
+        begun = np.empty((m, 2))  # top speed, static WOB
+        for j in range(m):
+            r = live[j]
+            begun[j, 0], begun[j, 1], theta[j] = begin_step(
+                state[r], drive[r], new_drive[r], drive_params, max_accel, wob_rate, dt
+            )
+        vel_history = (1.0 - gamma / beta) * v + dt * (1.0 - gamma / (2.0 * beta)) * a
+        history = block_rows(Mr_b, idx, a0 * q + v / (beta * dt) + (0.5 / beta - 1.0) * a)
+        history += block_rows(Cr_b, idx, a1 * q - vel_history)
+        qk = q + dt * v + 0.5 * dt * dt * a
+        bit_disp_start = q @ bit_modes
+        bit_vel_history = vel_history @ bit_modes
+        rhs = history.copy()
+        bit_force = np.zeros((m, 2))
+        # Per row: mode, speed guess, WOB guess, WOB, TOB, raw WOB, contraction, last change.
+        fp = np.zeros((m, 8))
+        unmeasured = np.empty(m, dtype=np.int64)
+        iters = np.zeros(m, dtype=np.int64)
+        going = np.ones(m, dtype=np.bool_)
+        done = np.zeros(m, dtype=np.bool_)
+        for j in range(m):
+            st = state[live[j]]
+            fp[j, 0] = st[BIT_CONTACT]
+            fp[j, 1] = st[BIT_SPEED_GUESS]
+            fp[j, 2] = st[MEAN_WOB_GUESS]
+            fp[j, 6] = st[CONTRACTION]
+            unmeasured[j] = counters[live[j], UNMEASURED_STEPS]
+        for it in range(max_iter):
+            act = np.flatnonzero(going)
+            if act.size == 0:
+                break
+            qa = qk[act]
+            vk = a1 * (qa - q[act]) + vel_history[act]
+            ak = a0 * (qa - q[act] - dt * v[act]) - (0.5 / beta - 1.0) * a[act]
+            nt = np.zeros((act.size, touching.shape[1]), dtype=np.bool_)
+            f = modal_forces_rows(qa, vk, ak, *force_args, nt)
+            rhs_a = history[act] + f
+            qf = block_rows(P_b, idx, rhs_a) + theta[act].reshape(-1, 1) * c  # no bit forces
+            bit_disp_free = qf @ bit_modes
+            solved = np.zeros(act.size, dtype=np.bool_)
+            for i in range(act.size):
+                j = act[i]
+                r = live[j]
+                st = state[r]
+                bit_speed_free = (
+                    a1 * (bit_disp_free[i] - bit_disp_start[j]) + bit_vel_history[j]
+                )
+                ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = (
+                    _bit_forces(
+                        bit_speed_free,
+                        bit_disp_free[i],
+                        Wb,
+                        a1,
+                        st[BIT_CONTACT],
+                        st[HOLE],
+                        begun[j, 1],
+                        law_p,
+                        GermEntries(germs[r, 0], germs[r, 1], germs[r, 2]),
+                        fp[j, 1],
+                        fp[j, 2],
+                        st[LAST_RAW_WOB],
+                    )
+                )
+                iters[j] = it + 1
+                going[j] = ok
+                solved[i] = ok
+                if ok:
+                    fp[j, 0], fp[j, 1], fp[j, 2] = now_mode, w_next, wob_next
+                    fp[j, 3], fp[j, 4], fp[j, 5] = wob, tob, wob_raw
+                    bit_force[j, 0] = force_u
+                    bit_force[j, ROTATION] = torque
+            q_new = qf + bit_force[act] @ PBt
+            for i in range(act.size):
+                if not solved[i]:
+                    continue
+                j = act[i]
+                r = live[j]
+                change = 0.0
+                scale = 0.0
+                for k in range(q_new.shape[1]):
+                    change += (q_new[i, k] - qk[j, k]) ** 2
+                    scale += (q_new[i, k] - q[j, k]) ** 2
+                change = np.sqrt(change)
+                scale = np.sqrt(scale) + 1e-300
+                qk[j] = q_new[i]
+                rhs[j] = rhs_a[i]
+                new_touching[r] = nt[i]
+                converged, fp[j, 6], unmeasured[j] = accepted(
+                    it,
+                    change,
+                    scale,
+                    fp[j, 7],
+                    fp[j, 6],
+                    unmeasured[j],
+                    tol,
+                    fp[j, 0] == state[r, BIT_CONTACT] and np.all(nt[i] == touching[r]),
+                )
+                if converged:
+                    going[j] = False
+                    done[j] = True
+                fp[j, 7] = change
+        stop = False
+        for j in range(m):
+            r = live[j]
+            if not done[j] or not np.all(np.isfinite(qk[j])):
+                failed[r] = True
+                stop = True
+                continue
+            mult = theta[j] * top_stiffness - r_top @ (rhs[j] + bit_modes @ bit_force[j])
+            values = (
+                theta[j],
+                begun[j, 0],
+                begun[j, 1],
+                fp[j, 0],
+                fp[j, 1],
+                fp[j, 6],
+                fp[j, 2],
+                fp[j, 3],
+                fp[j, 5],
+                fp[j, 4],
+                mult,
+            )
+            commit_step(
+                Q[r], V[r], A[r], qk[j], coef, dt, vel_history[j], touching[r],
+                new_touching[r], state[r], counters[r], drive[r], new_drive[r], bit_rows,
+                values, iters[j], unmeasured[j],
+            )
+        if stop:
+            return n + 1
+    return n_steps

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -70,14 +71,54 @@ def throughput(realizations: int, duration: float, workers: int) -> MonteCarloRe
 
 
 def _timed_subprocess(argv: list[str]) -> tuple[float, float]:
-    """Wall and CPU time (s, user + sys of the process and its waited-for children)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    """Wall and CPU time (s, user + sys of every process of its session: the workers, and
+    those forked by a server process, included; sampled every 0.1 s)."""
+    tick = os.sysconf('SC_CLK_TCK')
+    cpu: dict[str, float] = {}
     start = time.perf_counter()
-    subprocess.run(argv, check=True, stdout=subprocess.DEVNULL)
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, start_new_session=True)
+    while proc.poll() is None:
+        for pid in filter(str.isdigit, os.listdir('/proc')):
+            try:
+                fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[3]) == proc.pid:  # its session
+                cpu[pid] = (int(fields[11]) + int(fields[12])) / tick
+        time.sleep(0.1)
     wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
-    return wall, cpu
+    if proc.returncode:
+        raise subprocess.CalledProcessError(proc.returncode, argv)
+    return wall, sum(cpu.values())
+
+
+def compare(python: str, realizations: int, duration: float, workers: int, rounds: int) -> None:
+    """The whole command on this interpreter against ``python`` (another install), in
+    alternation: the ratio of the wall times is what a shared machine can still compare."""
+    command = [
+        'montecarlo',
+        *('--delta', f'{DELTA:g}', '--realizations', str(realizations)),
+        *('--duration', f'{duration:g}', '--workers', str(workers), '--no-progress'),
+    ]
+    times: dict[str, list[tuple[float, float]]] = {'this': [], 'other': []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(rounds):
+            for name, exe in (('other', python), ('this', sys.executable)):
+                argv = [exe, '-m', 'drillstring_ros.cli', *command, '--out', tmp]
+                times[name].append(_timed_subprocess(argv))
+    simulated = (realizations + 1) * duration
+    print(f'compared: drillstring montecarlo {" ".join(command[1:])}, {rounds} rounds')
+    for name, label in (('other', python), ('this', sys.executable)):
+        wall = min(t[0] for t in times[name])
+        cpu = min(t[1] for t in times[name])
+        print(
+            f'  {label}: {wall:.1f} s wall ({simulated / wall:.1f} simulated s per wall s), '
+            f'{cpu:.1f} s CPU'
+        )
+    walls = [o[0] / t[0] for o, t in zip(times['other'], times['this'], strict=True)]
+    cpus = [o[1] / t[1] for o, t in zip(times['other'], times['this'], strict=True)]
+    print(f'  ratio other / this: wall {", ".join(f"{w:.2f}" for w in walls)}, '
+          f'CPU {", ".join(f"{c:.2f}" for c in cpus)}')
 
 
 def end_to_end(realizations: int, duration: float, workers: int, res: MonteCarloResult) -> None:
@@ -177,7 +218,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument('--memory-duration', type=float, default=2.0)
     p.add_argument('--skip-throughput', action='store_true')
     p.add_argument('--skip-end-to-end', action='store_true')
+    p.add_argument(
+        '--compare',
+        metavar='PYTHON',
+        default=None,
+        help='also time the whole command on this interpreter of another install, in turns',
+    )
+    p.add_argument('--compare-rounds', type=int, default=1)
     a = p.parse_args(argv)
+    if a.compare:
+        compare(a.compare, a.realizations, a.duration, a.workers, a.compare_rounds)
     if not a.skip_throughput:
         res = throughput(a.realizations, a.duration, a.workers)
         if not a.skip_end_to_end:

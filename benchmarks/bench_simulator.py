@@ -17,6 +17,7 @@ import drillstring_ros as ds
 from drillstring_ros.config import replace
 from drillstring_ros.dynamics.bitrock import solve_on_bottom
 from drillstring_ros.dynamics.forces import modal_forces, nodal_forces
+from drillstring_ros.dynamics.batch import Batch
 from drillstring_ros.dynamics.integrator import block_matvec
 
 
@@ -31,10 +32,55 @@ def per_call(fn, repeat: int) -> float:
     return best
 
 
+KERNEL_FLOPS_PER_POINT = 190  # counted in forces.nodal_forces (sin and cos as 20 each)
+
+
+def floor_per_step(sim, iterations: float) -> tuple[float, float]:
+    """Floating-point work of one step (flop) and its time (s) at this core's dense
+    matrix-matrix rate (the floor: every product as fast as a well-blocked gemm)."""
+    f = sim.forces
+    phi = sum(b.size for b in f.fam[4:])
+    ops = sim._operators(sim.dt)
+    blocks = sum(b.size for b in ops.P_blocks)
+    products = 2 * (3 * phi + phi + blocks)  # nodal fields (q, v, a), forces back, solve
+    kernel = KERNEL_FLOPS_PER_POINT * f.weights.size
+    history = 2 * 2 * blocks
+    work = iterations * (products + kernel) + history
+    a = np.random.default_rng(0).normal(size=(256, 256))
+    b = np.random.default_rng(1).normal(size=(256, 256))
+    rate = 2 * 256**3 / per_call(lambda: a @ b, 50)
+    return work, work / rate
+
+
+def batched(cfg, duration: float, sizes: tuple[int, ...]) -> None:
+    """CPU time per realization and step of Batch rows (delta 0.1), against the single run."""
+    cfg = replace(cfg, uncertainty={'delta': 0.1})
+    first = ds.Simulator(cfg)
+    print(f'batched realizations (delta 0.1, {duration:g} s, CPU time of this thread):')
+    for size in sizes:
+        sims = [first] + [ds.Simulator(cfg, basis=first.basis) for _ in range(size - 1)]
+        batch = Batch(sims)
+        batch.reset([(1, i, 0.1) for i in range(size)])
+        batch.advance(1)  # compile / load the cached kernel
+        steps = int(round(duration / first.dt))
+        cpu = time.thread_time()
+        for _ in range(steps // 4):  # 4 steps per 10 ms sample, as Monte Carlo records
+            batch.advance(4)
+        cpu = time.thread_time() - cpu
+        per = cpu / (size * (steps // 4) * 4)
+        print(
+            f'  batch {size:3d}: {per * 1e6:6.1f} us per realization-step, real-time factor '
+            f'{first.dt / per:6.1f} per core'
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument('--duration', type=float, default=20.0, help='simulated seconds')
     parser.add_argument('--dt', type=float, default=None, help='time step, s')
+    parser.add_argument(
+        '--batch', type=int, nargs='*', default=[1, 4, 8, 16], help='batch sizes to time'
+    )
     args = parser.parse_args()
     cfg = ds.load_config()
     if args.dt:
@@ -102,6 +148,14 @@ def main() -> None:
     print(
         f'per step, outside the iterations (history, updates, call overhead) {rest * us:7.1f} us'
     )
+    work, floor = floor_per_step(sim, stats.mean_iterations)
+    print(
+        f'floating-point work {work / 1e3:.0f} kflop per step: floor {floor * us:.1f} us at '
+        f'this core\'s gemm rate; the step costs {step_cost / floor:.1f} x the floor'
+    )
+    if args.batch:
+        with threadpool_limits(1):
+            batched(cfg, min(args.duration, 5.0), tuple(args.batch))
 
 
 if __name__ == '__main__':

@@ -117,8 +117,10 @@ def compare(python: str, realizations: int, duration: float, workers: int, round
         )
     walls = [o[0] / t[0] for o, t in zip(times['other'], times['this'], strict=True)]
     cpus = [o[1] / t[1] for o, t in zip(times['other'], times['this'], strict=True)]
-    print(f'  ratio other / this: wall {", ".join(f"{w:.2f}" for w in walls)}, '
-          f'CPU {", ".join(f"{c:.2f}" for c in cpus)}')
+    print(
+        f'  ratio other / this: wall {", ".join(f"{w:.2f}" for w in walls)}, '
+        f'CPU {", ".join(f"{c:.2f}" for c in cpus)}'
+    )
 
 
 def end_to_end(realizations: int, duration: float, workers: int, res: MonteCarloResult) -> None:

@@ -15,9 +15,9 @@ from threadpoolctl import threadpool_limits
 
 import drillstring_ros as ds
 from drillstring_ros.config import replace
+from drillstring_ros.dynamics.batch import Batch
 from drillstring_ros.dynamics.bitrock import solve_on_bottom
 from drillstring_ros.dynamics.forces import modal_forces, nodal_forces
-from drillstring_ros.dynamics.batch import Batch
 from drillstring_ros.dynamics.integrator import block_matvec
 
 
@@ -151,7 +151,7 @@ def main() -> None:
     work, floor = floor_per_step(sim, stats.mean_iterations)
     print(
         f'floating-point work {work / 1e3:.0f} kflop per step: floor {floor * us:.1f} us at '
-        f'this core\'s gemm rate; the step costs {step_cost / floor:.1f} x the floor'
+        f"this core's gemm rate; the step costs {step_cost / floor:.1f} x the floor"
     )
     if args.batch:
         with threadpool_limits(1):

@@ -28,9 +28,9 @@ class Batch:
         if not sims:
             raise ValueError('a batch needs at least one simulator')
         self.sims = list(sims)
+        shapes = {name: getattr(sims[0], name) for name in _ROWS}
         self.rows = {
-            name: np.empty((len(sims), *getattr(sims[0], name).shape), getattr(sims[0], name).dtype)
-            for name in _ROWS
+            name: np.empty((len(sims), *x.shape), dtype=x.dtype) for name, x in shapes.items()
         }
         self.failed = np.zeros(len(sims), dtype=bool)
         self.errors: list[str | None] = [None] * len(sims)

@@ -15,13 +15,6 @@ from numba import njit
 
 from drillstring_ros.dynamics.bitrock import GermEntries
 from drillstring_ros.dynamics.forces import nodal_forces
-from drillstring_ros.dynamics.integrator import (
-    ROTATION,
-    _bit_forces,
-    accepted,
-    begin_step,
-    commit_step,
-)
 from drillstring_ros.dynamics.state import (
     BIT_CONTACT,
     BIT_SPEED_GUESS,
@@ -30,6 +23,13 @@ from drillstring_ros.dynamics.state import (
     LAST_RAW_WOB,
     MEAN_WOB_GUESS,
     UNMEASURED_STEPS,
+)
+from drillstring_ros.dynamics.step_parts import (
+    ROTATION,
+    _bit_forces,
+    accepted,
+    begin_step,
+    commit_step,
 )
 
 
@@ -75,8 +75,19 @@ def modal_forces_rows(q, v, acc, fam, tab, consts, wts, contact, flags, work, to
     out_z = np.empty((rows, fz.size))
     for r in range(rows):
         s = slice(3 * r, 3 * r + 3)
-        nodal_forces(ua[:, s], ut[:, s], uy[:, s], uz[:, s], tab, consts, wts, contact, flags,
-                     work, touching[r])
+        nodal_forces(
+            ua[:, s],
+            ut[:, s],
+            uy[:, s],
+            uz[:, s],
+            tab,
+            consts,
+            wts,
+            contact,
+            flags,
+            work,
+            touching[r],
+        )
         out_a[r] = fa
         out_t[r] = ft
         out_y[r] = fy
@@ -187,24 +198,20 @@ def run_batch_steps(
                 j = act[i]
                 r = live[j]
                 st = state[r]
-                bit_speed_free = (
-                    a1 * (bit_disp_free[i] - bit_disp_start[j]) + bit_vel_history[j]
-                )
-                ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = (
-                    _bit_forces(
-                        bit_speed_free,
-                        bit_disp_free[i],
-                        Wb,
-                        a1,
-                        st[BIT_CONTACT],
-                        st[HOLE],
-                        begun[j, 1],
-                        law_p,
-                        GermEntries(germs[r, 0], germs[r, 1], germs[r, 2]),
-                        fp[j, 1],
-                        fp[j, 2],
-                        st[LAST_RAW_WOB],
-                    )
+                bit_speed_free = a1 * (bit_disp_free[i] - bit_disp_start[j]) + bit_vel_history[j]
+                ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = _bit_forces(
+                    bit_speed_free,
+                    bit_disp_free[i],
+                    Wb,
+                    a1,
+                    st[BIT_CONTACT],
+                    st[HOLE],
+                    begun[j, 1],
+                    law_p,
+                    GermEntries(germs[r, 0], germs[r, 1], germs[r, 2]),
+                    fp[j, 1],
+                    fp[j, 2],
+                    st[LAST_RAW_WOB],
                 )
                 iters[j] = it + 1
                 going[j] = ok
@@ -266,9 +273,23 @@ def run_batch_steps(
                 mult,
             )
             commit_step(
-                Q[r], V[r], A[r], qk[j], coef, dt, vel_history[j], touching[r],
-                new_touching[r], state[r], counters[r], drive[r], new_drive[r], bit_rows,
-                values, iters[j], unmeasured[j],
+                Q[r],
+                V[r],
+                A[r],
+                qk[j],
+                coef,
+                dt,
+                vel_history[j],
+                touching[r],
+                new_touching[r],
+                state[r],
+                counters[r],
+                drive[r],
+                new_drive[r],
+                bit_rows,
+                values,
+                iters[j],
+                unmeasured[j],
             )
         if stop:
             return n + 1

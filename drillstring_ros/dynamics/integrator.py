@@ -33,37 +33,24 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from drillstring_ros.dynamics.bitrock import DRILLING, OFF_BOTTOM, STALLED, bit_on_rock
 from drillstring_ros.dynamics.forces import modal_forces
 from drillstring_ros.dynamics.state import (
     BIT_CONTACT,
     BIT_SPEED_GUESS,
     CONTRACTION,
     HOLE,
-    ITERATIONS,
-    LAST_ITERATIONS,
-    LAST_MULTIPLIER,
     LAST_RAW_WOB,
-    MAX_ITERATIONS,
     MEAN_WOB_GUESS,
-    SETPOINT,
-    STATIC_WOB,
-    STEPS,
-    TIME,
-    TOB,
-    TOP_ANGLE,
-    TOP_SPEED,
-    TOP_TORQUE,
     UNMEASURED_STEPS,
-    WOB,
-    WOB_SETPOINT,
 )
-from drillstring_ros.dynamics.top_drive import drive_step
-
-BIT_TOL = 1.0e-9
-BIT_MAX_ITER = 60
-AXIAL, ROTATION = 0, 1  # columns of B: the bit's axial and rotation DOFs
-REMEASURE_STEPS = 8  # most steps accepted on one measurement of the contraction factor
+from drillstring_ros.dynamics.step_parts import (
+    AXIAL,
+    ROTATION,
+    _bit_forces,
+    accepted,
+    begin_step,
+    commit_step,
+)
 
 
 class NewmarkCoefficients(NamedTuple):
@@ -141,141 +128,6 @@ def step_operators(
         Wb,
         np.ascontiguousarray(r_top),
     )
-
-
-@njit(cache=True)
-def _bit_forces(
-    free_speed,
-    free_disp,
-    Wb,
-    a1,
-    mode,
-    hole,
-    wob0,
-    law_p,
-    law_g,
-    w_guess,
-    wob_guess,
-    wob_prev,
-):
-    """Bit forces (F_u, F_theta) for the bit velocities without bit forces ``free_speed``
-    (rop m/s, w rad/s) and displacements ``free_disp`` (u m, theta rad), from the contact
-    ``mode`` of the last step (bitrock.OFF_BOTTOM, DRILLING, STALLED); handles lift-off and
-    landing.
-
-    Off bottom the bit flies free (only the static compensation WOB0 acts) until its
-    displacement at the end of the step reaches the hole bottom again. Stalled, the reaction
-    that holds rop = 0 is a multiplier of a velocity constraint: the trapezoidal rule leaves a
-    period-2 oscillation in it, so its WOB (published, and tensile or not) is the mean of this
-    and the last step's raw reaction ``wob_prev`` (N). Returns
-    (ok, F_u, F_theta, WOB, TOB, mode, w_guess, wob_guess, raw WOB).
-    """
-    flying_speed = free_speed[ROTATION] + Wb[ROTATION, AXIAL] * wob0
-    if mode == OFF_BOTTOM:
-        u_next = free_disp[AXIAL] + Wb[AXIAL, AXIAL] * wob0 / a1
-        if u_next < hole:
-            return True, wob0, 0.0, 0.0, 0.0, OFF_BOTTOM, flying_speed, wob_guess, 0.0
-        mode = DRILLING
-    ok, mode, w, wob, tob, wob_m = bit_on_rock(
-        free_speed[AXIAL],
-        free_speed[ROTATION],
-        Wb,
-        wob0,
-        law_p,
-        law_g,
-        mode,
-        w_guess,
-        wob_guess,
-        BIT_TOL,
-        BIT_MAX_ITER,
-    )
-    if not ok:
-        return False, wob0, 0.0, 0.0, 0.0, mode, w_guess, wob_guess, 0.0
-    published = 0.5 * (wob + wob_prev) if mode == STALLED else wob
-    if published <= 0.0:
-        return True, wob0, 0.0, 0.0, 0.0, OFF_BOTTOM, flying_speed, wob_guess, 0.0
-    return True, wob0 - wob, -tob, published, tob, mode, w, wob_m, wob
-
-
-@njit(cache=True)
-def begin_step(state, drive, new_drive, drive_params, max_accel, wob_rate, dt):
-    """Top speed (rad/s), static WOB (N) and top angle (rad) at the end of the next step;
-    ``new_drive`` receives the PI drive's state after it (``drive`` empty: kinematic drive)."""
-    speed = state[TOP_SPEED]
-    if drive.size > 0:
-        new_drive[:] = drive
-        new_speed = drive_step(new_drive, drive_params, state[SETPOINT], state[TOP_TORQUE], dt)
-    else:
-        amax = max_accel * dt
-        new_speed = speed + min(max(state[SETPOINT] - speed, -amax), amax)
-    static_wob = state[STATIC_WOB]
-    ramp = wob_rate * dt
-    wob0 = static_wob + min(max(state[WOB_SETPOINT] - static_wob, -ramp), ramp)
-    theta = state[TOP_ANGLE] + 0.5 * dt * (speed + new_speed)
-    return new_speed, wob0, theta
-
-
-@njit(cache=True)
-def accepted(it, change, scale, last_change, contraction, unmeasured, tol, same_contacts):
-    """Whether iteration ``it`` (0-based) of a step ends its fixed point, with the contraction
-    factor and the unmeasured-step count after it (module docstring: the stopping rule)."""
-    if it > 0:
-        contraction = change / last_change
-        unmeasured = 0
-    if change <= tol * scale:
-        return True, contraction, unmeasured
-    if (
-        it == 0
-        and contraction * change <= tol * scale
-        and unmeasured < REMEASURE_STEPS
-        and same_contacts
-    ):
-        return True, contraction, unmeasured + 1
-    return False, contraction, unmeasured
-
-
-@njit(cache=True)
-def commit_step(
-    q, v, a, qk, coef, dt, vel_history, touching, new_touching, state, counters, drive,
-    new_drive, bit_rows, values, iters, unmeasured,
-):
-    """Apply a converged step in place: the coordinates from its displacement ``qk``, the
-    contact flags, the drive and the state slots from ``values`` = (theta, top speed, static
-    WOB, bit mode, bit speed guess, contraction, mean WOB guess, WOB, raw WOB, TOB,
-    top multiplier), and the counters."""
-    a0, a1, beta, gamma, _ = coef
-    theta, new_speed, wob0, mode, w_guess, contraction, wob_guess, wob, wob_raw, tob, mult = (
-        values
-    )
-    vk = a1 * (qk - q) + vel_history
-    ak = a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
-    q[:] = qk
-    v[:] = vk
-    a[:] = ak
-    touching[:] = new_touching
-    state[TIME] += dt
-    state[TOP_ANGLE] = theta
-    state[TOP_SPEED] = new_speed
-    drive[:] = new_drive
-    state[STATIC_WOB] = wob0
-    state[BIT_CONTACT] = mode
-    if mode != OFF_BOTTOM:
-        state[HOLE] = max(state[HOLE], (bit_rows @ qk)[AXIAL])
-    state[BIT_SPEED_GUESS] = w_guess
-    state[CONTRACTION] = contraction
-    state[MEAN_WOB_GUESS] = wob_guess
-    state[WOB] = wob
-    state[LAST_RAW_WOB] = wob_raw
-    state[TOB] = tob
-    # The trapezoidal rule leaves a period-2 oscillation in the multiplier of an imposed
-    # rotation (index-3 constraint); the mean of consecutive multipliers is the torque.
-    state[TOP_TORQUE] = 0.5 * (state[LAST_MULTIPLIER] + mult)
-    state[LAST_MULTIPLIER] = mult
-    counters[LAST_ITERATIONS] = iters
-    counters[ITERATIONS] += iters
-    counters[MAX_ITERATIONS] = max(counters[MAX_ITERATIONS], iters)
-    counters[STEPS] += 1
-    counters[UNMEASURED_STEPS] = unmeasured
 
 
 @njit(cache=True, nogil=True)  # releases the GIL: the node's executor threads run meanwhile
@@ -382,7 +234,13 @@ def run_steps(
             scale = np.sqrt(np.sum((q_new - q) ** 2)) + 1e-300
             qk = q_new
             converged, contraction, unmeasured = accepted(
-                it, change, scale, last_change, contraction, unmeasured, tol,
+                it,
+                change,
+                scale,
+                last_change,
+                contraction,
+                unmeasured,
+                tol,
                 mode == state[BIT_CONTACT] and np.all(new_touching == touching),
             )
             if converged:
@@ -392,11 +250,35 @@ def run_steps(
             return n
         top_torque = theta * top_stiffness - r_top @ (rhs + bit_modes @ bit_force)
         commit_step(
-            q, v, a, qk, coef, dt, vel_history, touching, new_touching, state, counters,
-            drive, new_drive, bit_rows,
-            (theta, new_speed, wob0, mode, w_guess, contraction, wob_guess, wob, wob_raw, tob,
-             top_torque),
-            iters, unmeasured,
+            q,
+            v,
+            a,
+            qk,
+            coef,
+            dt,
+            vel_history,
+            touching,
+            new_touching,
+            state,
+            counters,
+            drive,
+            new_drive,
+            bit_rows,
+            (
+                theta,
+                new_speed,
+                wob0,
+                mode,
+                w_guess,
+                contraction,
+                wob_guess,
+                wob,
+                wob_raw,
+                tob,
+                top_torque,
+            ),
+            iters,
+            unmeasured,
         )
     return n_steps
 

@@ -21,7 +21,7 @@ from drillstring_ros.dynamics.bitrock import (
     solve_stalled,
     steady_state,
 )
-from drillstring_ros.dynamics.integrator import _bit_forces
+from drillstring_ros.dynamics.step_parts import _bit_forces
 
 CFG = ds.load_config()
 LAW = BitLaw.from_config(CFG.bit_rock)

@@ -7,7 +7,7 @@ import pytest
 
 import drillstring_ros as ds
 from drillstring_ros.config import replace
-from drillstring_ros.dynamics.integrator import REMEASURE_STEPS
+from drillstring_ros.dynamics.step_parts import REMEASURE_STEPS
 
 DURATION = 1.0  # s
 

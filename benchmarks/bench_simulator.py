@@ -48,7 +48,10 @@ def floor_per_step(sim, iterations: float) -> tuple[float, float]:
     work = iterations * (products + kernel) + history
     a = np.random.default_rng(0).normal(size=(256, 256))
     b = np.random.default_rng(1).normal(size=(256, 256))
-    rate = 2 * 256**3 / per_call(lambda: a @ b, 50)
+    cpu = time.thread_time()
+    for _ in range(50):
+        a @ b
+    rate = 50 * 2 * 256**3 / (time.thread_time() - cpu)
     return work, work / rate
 
 
@@ -91,11 +94,13 @@ def main() -> None:
         build = time.perf_counter() - t
         sim.step(0.05)  # compile / load the cached kernels
         t = time.perf_counter()
+        cpu = time.thread_time()
         k = 0
         while sim.time < args.duration - 1e-9:
             k += 1
             sim.step(0.05 + k * 0.01)
         wall = time.perf_counter() - t
+        step_cpu = (time.thread_time() - cpu) / sim.stats.steps
         simulated = sim.time - 0.05
         stats = sim.stats
         step_cost = wall / stats.steps
@@ -150,8 +155,9 @@ def main() -> None:
     )
     work, floor = floor_per_step(sim, stats.mean_iterations)
     print(
-        f'floating-point work {work / 1e3:.0f} kflop per step: floor {floor * us:.1f} us at '
-        f"this core's gemm rate; the step costs {step_cost / floor:.1f} x the floor"
+        f'floating-point work {work / 1e3:.0f} kflop per step: floor {floor * us:.1f} us of CPU '
+        f"at this core's gemm rate; the step costs {step_cpu * us:.1f} us of CPU, "
+        f'{step_cpu / floor:.1f} x the floor'
     )
     if args.batch:
         with threadpool_limits(1):

@@ -202,7 +202,7 @@ def memory(realizations: int, duration: float, workers: int) -> None:
     print(
         f'  1 000 realizations of 20 s ({_values(full)} kept values each): at most about '
         f'{est:.0f} MiB of statistics in the parent, plus {workers} workers of about '
-        f'{child:.0f} MiB each (a worker holds one realization at a time)'
+        f'{child:.0f} MiB each (a worker holds one batch at a time)'
     )
 
 

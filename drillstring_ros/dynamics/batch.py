@@ -35,6 +35,7 @@ class Batch:
         self.failed = np.zeros(len(sims), dtype=bool)
         self.errors: list[str | None] = [None] * len(sims)
         self.failed_at = np.full(len(sims), np.nan)
+        self._args: tuple | None = None  # of the kernel, built at the first advance
         for r in range(len(sims)):
             self._bind(r)
 
@@ -50,6 +51,7 @@ class Batch:
         """Row r back to the initial state of (seed, realization, delta) ``germs[r]``; rows
         beyond len(germs) are failed (idle)."""
         self.failed[:] = True
+        self._args = None
         self.errors = [None] * len(self.sims)
         self.failed_at[:] = np.nan
         for r, (seed, realization, delta) in enumerate(germs):
@@ -68,25 +70,9 @@ class Batch:
         running = ~self.failed
         if np.any(st[running, slot.STATIC_WOB] != st[running, slot.WOB_SETPOINT]):
             raise ValueError('a batch steps at a constant WOB setpoint')
+        if self._args is None:
+            self._args = self._kernel_args()
         sim = self.sims[0]
-        ig = sim.config.integrator
-        germs = self.germs
-        args = (
-            sim._Mr_b,
-            sim._Cr_b,
-            sim._idx,
-            sim._bit_modes,
-            sim._top_modes,
-            *sim._operators(sim.dt).args(),
-            sim.max_top_accel,
-            sim._drive_params,
-            sim._operation.wob_rate,
-            sim.law.params,
-            germs,
-            ig.tolerance,
-            ig.max_iterations,
-            sim.forces.args(),
-        )
         rows = self.rows
         while n_steps > 0:
             before = self.failed.copy()
@@ -101,13 +87,35 @@ class Batch:
                 rows['_touching'],
                 rows['_drive'],
                 self.failed,
-                *args,
+                *self._args,
             )
             n_steps -= done
             for r in np.flatnonzero(self.failed & ~before):
                 self._recover(r)
             if done == 0:
                 break
+
+    def _kernel_args(self) -> tuple:
+        """The arguments of ``run_batch_steps`` after the rows: the model's (the first
+        simulator's, the same for all) and the germs."""
+        sim = self.sims[0]
+        ig = sim.config.integrator
+        return (
+            sim._Mr_b,
+            sim._Cr_b,
+            sim._idx,
+            sim._bit_modes,
+            sim._top_modes,
+            *sim._operators(sim.dt).args(),
+            sim.max_top_accel,
+            sim._drive_params,
+            sim._operation.wob_rate,
+            sim.law.params,
+            self.germs,
+            ig.tolerance,
+            ig.max_iterations,
+            sim.forces.args(),
+        )
 
     def _recover(self, r: int) -> None:
         """Retry row r's failed step on its own simulator; fail the row if that fails too."""

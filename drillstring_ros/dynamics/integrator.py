@@ -33,37 +33,24 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from drillstring_ros.dynamics.bitrock import DRILLING, OFF_BOTTOM, STALLED, bit_on_rock
 from drillstring_ros.dynamics.forces import modal_forces
 from drillstring_ros.dynamics.state import (
     BIT_CONTACT,
     BIT_SPEED_GUESS,
     CONTRACTION,
     HOLE,
-    ITERATIONS,
-    LAST_ITERATIONS,
-    LAST_MULTIPLIER,
     LAST_RAW_WOB,
-    MAX_ITERATIONS,
     MEAN_WOB_GUESS,
-    SETPOINT,
-    STATIC_WOB,
-    STEPS,
-    TIME,
-    TOB,
-    TOP_ANGLE,
-    TOP_SPEED,
-    TOP_TORQUE,
     UNMEASURED_STEPS,
-    WOB,
-    WOB_SETPOINT,
 )
-from drillstring_ros.dynamics.top_drive import drive_step
-
-BIT_TOL = 1.0e-9
-BIT_MAX_ITER = 60
-AXIAL, ROTATION = 0, 1  # columns of B: the bit's axial and rotation DOFs
-REMEASURE_STEPS = 8  # most steps accepted on one measurement of the contraction factor
+from drillstring_ros.dynamics.step_parts import (
+    AXIAL,
+    ROTATION,
+    _bit_forces,
+    accepted,
+    begin_step,
+    commit_step,
+)
 
 
 class NewmarkCoefficients(NamedTuple):
@@ -143,60 +130,6 @@ def step_operators(
     )
 
 
-@njit(cache=True)
-def _bit_forces(
-    free_speed,
-    free_disp,
-    Wb,
-    a1,
-    mode,
-    hole,
-    wob0,
-    law_p,
-    law_g,
-    w_guess,
-    wob_guess,
-    wob_prev,
-):
-    """Bit forces (F_u, F_theta) for the bit velocities without bit forces ``free_speed``
-    (rop m/s, w rad/s) and displacements ``free_disp`` (u m, theta rad), from the contact
-    ``mode`` of the last step (bitrock.OFF_BOTTOM, DRILLING, STALLED); handles lift-off and
-    landing.
-
-    Off bottom the bit flies free (only the static compensation WOB0 acts) until its
-    displacement at the end of the step reaches the hole bottom again. Stalled, the reaction
-    that holds rop = 0 is a multiplier of a velocity constraint: the trapezoidal rule leaves a
-    period-2 oscillation in it, so its WOB (published, and tensile or not) is the mean of this
-    and the last step's raw reaction ``wob_prev`` (N). Returns
-    (ok, F_u, F_theta, WOB, TOB, mode, w_guess, wob_guess, raw WOB).
-    """
-    flying_speed = free_speed[ROTATION] + Wb[ROTATION, AXIAL] * wob0
-    if mode == OFF_BOTTOM:
-        u_next = free_disp[AXIAL] + Wb[AXIAL, AXIAL] * wob0 / a1
-        if u_next < hole:
-            return True, wob0, 0.0, 0.0, 0.0, OFF_BOTTOM, flying_speed, wob_guess, 0.0
-        mode = DRILLING
-    ok, mode, w, wob, tob, wob_m = bit_on_rock(
-        free_speed[AXIAL],
-        free_speed[ROTATION],
-        Wb,
-        wob0,
-        law_p,
-        law_g,
-        mode,
-        w_guess,
-        wob_guess,
-        BIT_TOL,
-        BIT_MAX_ITER,
-    )
-    if not ok:
-        return False, wob0, 0.0, 0.0, 0.0, mode, w_guess, wob_guess, 0.0
-    published = 0.5 * (wob + wob_prev) if mode == STALLED else wob
-    if published <= 0.0:
-        return True, wob0, 0.0, 0.0, 0.0, OFF_BOTTOM, flying_speed, wob_guess, 0.0
-    return True, wob0 - wob, -tob, published, tob, mode, w, wob_m, wob
-
-
 @njit(cache=True, nogil=True)  # releases the GIL: the node's executor threads run meanwhile
 def run_steps(
     n_steps,
@@ -243,20 +176,11 @@ def run_steps(
     bit_rows = np.ascontiguousarray(bit_modes.T)
     new_touching = np.zeros(touching.size, dtype=np.bool_)
     bit_force = np.zeros(2)
-    pi_drive = drive.size > 0
     new_drive = drive.copy()
     for n in range(n_steps):
-        speed = state[TOP_SPEED]
-        if pi_drive:
-            new_drive[:] = drive
-            new_speed = drive_step(new_drive, drive_params, state[SETPOINT], state[TOP_TORQUE], dt)
-        else:
-            amax = max_accel * dt
-            new_speed = speed + min(max(state[SETPOINT] - speed, -amax), amax)
-        static_wob = state[STATIC_WOB]
-        ramp = wob_rate * dt
-        wob0 = static_wob + min(max(state[WOB_SETPOINT] - static_wob, -ramp), ramp)
-        theta = state[TOP_ANGLE] + 0.5 * dt * (speed + new_speed)
+        new_speed, wob0, theta = begin_step(
+            state, drive, new_drive, drive_params, max_accel, wob_rate, dt
+        )
         vel_history = (1.0 - gamma / beta) * v + dt * (1.0 - gamma / (2.0 * beta)) * a
         history = block_matvec(Mr_b, idx, a0 * q + v / (beta * dt) + (0.5 / beta - 1.0) * a)
         history += block_matvec(Cr_b, idx, a1 * q - vel_history)
@@ -309,55 +233,53 @@ def run_steps(
             change = np.sqrt(np.sum((q_new - qk) ** 2))
             scale = np.sqrt(np.sum((q_new - q) ** 2)) + 1e-300
             qk = q_new
-            if it > 0:
-                contraction = change / last_change
-                unmeasured = 0
-            if change <= tol * scale:
-                converged = True
-                break
-            if (
-                it == 0
-                and contraction * change <= tol * scale
-                and unmeasured < REMEASURE_STEPS
-                and mode == state[BIT_CONTACT]
-                and np.all(new_touching == touching)
-            ):
-                converged = True
-                unmeasured += 1
+            converged, contraction, unmeasured = accepted(
+                it,
+                change,
+                scale,
+                last_change,
+                contraction,
+                unmeasured,
+                tol,
+                mode == state[BIT_CONTACT] and np.all(new_touching == touching),
+            )
+            if converged:
                 break
             last_change = change
         if not converged or not np.all(np.isfinite(qk)):
             return n
-        vk = a1 * (qk - q) + vel_history
-        ak = a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
         top_torque = theta * top_stiffness - r_top @ (rhs + bit_modes @ bit_force)
-        q[:] = qk
-        v[:] = vk
-        a[:] = ak
-        touching[:] = new_touching
-        state[TIME] += dt
-        state[TOP_ANGLE] = theta
-        state[TOP_SPEED] = new_speed
-        drive[:] = new_drive
-        state[STATIC_WOB] = wob0
-        state[BIT_CONTACT] = mode
-        if mode != OFF_BOTTOM:
-            state[HOLE] = max(state[HOLE], (bit_rows @ qk)[AXIAL])
-        state[BIT_SPEED_GUESS] = w_guess
-        state[CONTRACTION] = contraction
-        state[MEAN_WOB_GUESS] = wob_guess
-        state[WOB] = wob
-        state[LAST_RAW_WOB] = wob_raw
-        state[TOB] = tob
-        # The trapezoidal rule leaves a period-2 oscillation in the multiplier of an imposed
-        # rotation (index-3 constraint); the mean of consecutive multipliers is the torque.
-        state[TOP_TORQUE] = 0.5 * (state[LAST_MULTIPLIER] + top_torque)
-        state[LAST_MULTIPLIER] = top_torque
-        counters[LAST_ITERATIONS] = iters
-        counters[ITERATIONS] += iters
-        counters[MAX_ITERATIONS] = max(counters[MAX_ITERATIONS], iters)
-        counters[STEPS] += 1
-        counters[UNMEASURED_STEPS] = unmeasured
+        commit_step(
+            q,
+            v,
+            a,
+            qk,
+            coef,
+            dt,
+            vel_history,
+            touching,
+            new_touching,
+            state,
+            counters,
+            drive,
+            new_drive,
+            bit_rows,
+            (
+                theta,
+                new_speed,
+                wob0,
+                mode,
+                w_guess,
+                contraction,
+                wob_guess,
+                wob,
+                wob_raw,
+                tob,
+                top_torque,
+            ),
+            iters,
+            unmeasured,
+        )
     return n_steps
 
 

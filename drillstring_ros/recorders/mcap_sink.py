@@ -11,7 +11,9 @@ carry the names the node publishes under (its namespace) and exist only for what
 (``/clock`` only with ``clock``); diagnostics hold the node's statuses as it publishes them;
 received commands are recorded with the sender's header. Chunks are zstd-compressed and
 flushed to the file at least every ``flush_interval`` s of wall time, so a killed process
-leaves a file readable up to its last flush; ``close()`` writes the summary and indexes.
+leaves a file readable up to its last flush; ``close()`` writes the summary and indexes. Each
+flush ends a chunk: the chunk indexes wait for the summary as encoded records (137 bytes per
+chunk, :mod:`drillstring_ros.recorders.mcap_index`), so memory stays flat over long runs.
 
 An existing file is refused unless ``overwrite``, and the file is locked against other
 processes until ``close()``: ``open()`` claims it, ``start`` truncates it and writes the header
@@ -34,6 +36,7 @@ from mcap_ros2._dynamic import serialize_dynamic
 from drillstring_ros.recorders import cdr, views
 from drillstring_ros.recorders import schemas as sc
 from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
+from drillstring_ros.recorders.mcap_index import PackedChunkIndexes, pack_chunk_indexes
 from drillstring_ros.recorders.output import OutputFile
 from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample
 
@@ -112,6 +115,7 @@ class McapSink(GuardedSink):
         self.counts: dict[str, int] = {t.name: 0 for t in sc.TOPICS}
         self._file = None
         self._writer: Writer | None = None
+        self.chunk_indexes: PackedChunkIndexes | None = None
         self._channels: dict[str, int] = {}
         self._encoders: dict[str, object] = {}
         self._last_flush = 0.0
@@ -135,6 +139,7 @@ class McapSink(GuardedSink):
         self._writer = Writer(
             self._file, chunk_size=self.chunk_size, compression=CompressionType.ZSTD
         )
+        self.chunk_indexes = pack_chunk_indexes(self._writer)
         self._writer.start(profile='ros2', library=f'drillstring_ros {info.version}')
         for topic in self._topics():
             text = sc.schema_text(topic.msgtype)

@@ -7,16 +7,16 @@ samples or ``flush_interval`` s of wall time, the radial profiles too
 (:mod:`drillstring_ros.recorders.rerun_columns`); contact events are logged when they happen
 and batched by rerun over the same interval.
 
-Mode 'save' writes large chunks (4096 samples or 20 s of wall time): rerun keeps an index entry
-of about 1.8 kB per chunk in memory until it writes the .rrd's footer at close, so the 0.25-s
-chunks a live viewer wants (about 65 chunks/s) would grow the process by 7 MB per minute at real
-time. After each of these sends the .rrd is flushed to the file (a blocking flush, as the MCAP
-recorder's), so a write failure (disk full) becomes ``error`` mid-run; a killed process loses at
-most the last interval of the .rrd. An existing .rrd is refused unless ``overwrite`` and the
-file is locked against other processes until ``close()``: ``open()`` claims it, ``start`` writes
-the recording (see :mod:`drillstring_ros.recorders.output`). The blueprint is sent once the
-output is connected, so a failed start leaves no buffered data behind (rerun warns when it drops
-such data).
+Mode 'save' writes large chunks (4096 samples or 20 s of wall time) and no footer: rerun's
+footer, a manifest of every chunk, stays in memory until close (about 50 kB per send here, 9 MB
+per hour at real time); rerun reads the .rrd in order, ``rerun rrd optimize`` adds a footer
+(:mod:`~drillstring_ros.recorders.rerun_import` silences rerun's warning). After each send the
+.rrd is flushed (a blocking flush, as the MCAP recorder's), so a write failure (disk full)
+becomes ``error`` mid-run; a killed process loses at most the last interval of the .rrd. An
+existing .rrd is refused unless ``overwrite`` and the file is locked against other processes
+until ``close()``: ``open()`` claims it, ``start`` writes the recording (see
+:mod:`drillstring_ros.recorders.output`). The blueprint is sent once the output is connected,
+so a failed start leaves no buffered data behind (rerun warns when it drops such data).
 
 Entities (see docs/recordings.md): ``bit/{speed,rop,wob,tob,depth}``,
 ``top_drive/{speed,setpoint,torque,hook_load,command}``, ``drawworks/command``,
@@ -41,6 +41,7 @@ import numpy as np
 from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.recorders.output import OutputFile
 from drillstring_ros.recorders.rerun_columns import ArrowBatch, tensor_column, tensor_type
+from drillstring_ros.recorders.rerun_import import import_rerun
 from drillstring_ros.recorders.rerun_layout import borehole_lines, default_blueprint
 from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample, diagnostic_number
 
@@ -158,8 +159,7 @@ class RerunSink(GuardedSink):
         Raises ImportError when rerun-sdk is not installed (a setup error, not an I/O one) and
         OSError when the output file is refused (``open()``).
         """
-        import rerun  # noqa: F401
-
+        import_rerun()
         self.open()
         self._open(info)
 
@@ -182,7 +182,7 @@ class RerunSink(GuardedSink):
         self._rec = rec
         if self.mode == 'save':
             self.output.truncate()
-            rec.save(self.path)
+            rec.save(self.path, write_footer=False)
         elif self.mode == 'spawn':
             self._viewer = spawn_viewer(self.port)
             rec.connect_grpc(f'rerun+http://127.0.0.1:{self.port}/proxy')

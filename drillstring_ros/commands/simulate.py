@@ -68,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
             'save' if args.rrd else 'off',
             args.rrd or '',
             overwrite=args.overwrite,
+            footer=True,
         )
     except SinkError as exc:
         print(f'drillstring simulate: {exc}', file=sys.stderr)

@@ -1,8 +1,12 @@
 """rerun imported with a log filter that drops its warning about an .rrd saved without footer.
 
-rerun reads its log filter (``RUST_LOG``, default warn) once, when it is imported; the recorder
-saves without footer (see :mod:`~drillstring_ros.recorders.rerun_sink`) and rerun warns about
-that on every start unless the filter says otherwise.
+An .rrd footer is a manifest of every chunk, which rerun keeps in memory until the recording is
+closed: 1.5 to 1.8 kB per chunk; the node sends 60-odd chunks (entities) every 20 s, 20 MB
+per hour at real time. The node's recordings have no end, so they are saved without footer;
+rerun reads such an .rrd in order (``rerun rrd verify --check-footers false``), and
+``rerun rrd optimize`` writes one with a footer. rerun reads its log filter (``RUST_LOG``,
+default warn) once, when it is imported, and warns about the missing footer on every start
+unless the filter says otherwise.
 """
 
 from __future__ import annotations

@@ -7,12 +7,10 @@ samples or ``flush_interval`` s of wall time, the radial profiles too
 (:mod:`drillstring_ros.recorders.rerun_columns`); contact events are logged when they happen
 and batched by rerun over the same interval.
 
-Mode 'save' writes large chunks (4096 samples or 20 s of wall time) and no footer: rerun's
-footer, a manifest of every chunk, stays in memory until close (about 50 kB per send here, 9 MB
-per hour at real time); rerun reads the .rrd in order, ``rerun rrd optimize`` adds a footer
-(:mod:`~drillstring_ros.recorders.rerun_import` silences rerun's warning). After each send the
-.rrd is flushed (a blocking flush, as the MCAP recorder's), so a write failure (disk full)
-becomes ``error`` mid-run; a killed process loses at most the last interval of the .rrd. An
+Mode 'save' writes large chunks (4096 samples or 20 s of wall time), no footer when ``footer``
+is False (the node's unbounded runs: :mod:`~drillstring_ros.recorders.rerun_import`). After
+each send the .rrd is flushed (a blocking flush, as the MCAP recorder's), so a write failure
+(disk full) becomes ``error`` mid-run; a killed process loses at most the last interval. An
 existing .rrd is refused unless ``overwrite`` and the file is locked against other processes
 until ``close()``: ``open()`` claims it, ``start`` writes the recording (see
 :mod:`drillstring_ros.recorders.output`). The blueprint is sent once the output is connected,
@@ -107,7 +105,7 @@ class RerunSink(GuardedSink):
     """Streams the run to rerun: ``mode`` 'save' (an .rrd at ``path``), 'spawn' (a new local
     viewer, listening on 127.0.0.1) or 'connect' (a running viewer or server at ``addr``, a
     ``rerun+http://`` URL; rerun's default when None). ``overwrite`` allows replacing an
-    existing .rrd; ``open()`` raises when the output is refused."""
+    existing .rrd, ``footer`` False omits its footer; ``open()`` raises when refused."""
 
     def __init__(
         self,
@@ -116,6 +114,7 @@ class RerunSink(GuardedSink):
         addr: str | None = None,
         *,
         overwrite: bool = False,
+        footer: bool = True,
         batch: int | None = None,
         flush_interval: float | None = None,
         recording_id: str | None = None,
@@ -130,6 +129,7 @@ class RerunSink(GuardedSink):
         self.path = Path(path) if path else None
         self.addr = addr
         self.port = port
+        self.footer = footer
         defaults = (SAVE_BATCH, SAVE_INTERVAL) if mode == 'save' else (LIVE_BATCH, LIVE_INTERVAL)
         self.batch = defaults[0] if batch is None else batch
         self.flush_interval = defaults[1] if flush_interval is None else flush_interval
@@ -182,7 +182,7 @@ class RerunSink(GuardedSink):
         self._rec = rec
         if self.mode == 'save':
             self.output.truncate()
-            rec.save(self.path, write_footer=False)
+            rec.save(self.path, write_footer=self.footer)
         elif self.mode == 'spawn':
             self._viewer = spawn_viewer(self.port)
             rec.connect_grpc(f'rerun+http://127.0.0.1:{self.port}/proxy')

@@ -31,9 +31,11 @@ def open_sinks(
     rerun_addr: str = '',
     clock: bool = True,
     overwrite: bool = False,
+    footer: bool = False,
 ) -> list[OpenSink]:
     """Start the recorders asked for ('' / 'off': none). ``rerun`` is off, save, spawn or
-    connect; an existing output file is refused unless ``overwrite``.
+    connect; an existing output file is refused unless ``overwrite``; ``footer`` gives the
+    .rrd a footer (a run of bounded length: rerun holds the footer in memory until close).
 
     Every recorder is opened (checked and locked, see ``recorders.output``) before any is
     started, so a refusal leaves every existing file untouched; SinkError (one line) when one
@@ -52,7 +54,9 @@ def open_sinks(
     try:
         for kind, where in wanted:
             sink = ThreadedSink(
-                _sink(kind, mcap_path, rerun, rrd_path, rerun_addr, clock, overwrite, where)
+                _sink(
+                    kind, mcap_path, rerun, rrd_path, rerun_addr, clock, overwrite, footer, where
+                )
             )
             sinks.append(OpenSink(kind, where, sink))
             _attempt(kind, where, sink.open)
@@ -75,6 +79,7 @@ def _sink(
     rerun_addr: str,
     clock: bool,
     overwrite: bool,
+    footer: bool,
     where: str,
 ) -> Sink:
     """A recorder of ``kind``, not yet opened; SinkError when its package is missing."""
@@ -85,7 +90,9 @@ def _sink(
             return McapSink(mcap_path, clock=clock, overwrite=overwrite)
         from drillstring_ros.recorders.rerun_sink import RerunSink
 
-        return RerunSink(rerun, rrd_path or None, rerun_addr or None, overwrite=overwrite)
+        return RerunSink(
+            rerun, rrd_path or None, rerun_addr or None, overwrite=overwrite, footer=footer
+        )
     except ImportError as exc:
         raise SinkError(f'{kind} recording to {where}: needs {exc.name}: {exc}') from None
 

@@ -45,7 +45,7 @@ help:
 	@echo '  lint        ruff check and ruff format --check'
 	@echo '  format      ruff format and ruff check --fix'
 	@echo '  bench       setup, then run benchmarks/*.py'
-	@echo '  soak        setup, then record MCAP + rerun at real time for SOAK_S s (600), printing RSS'
+	@echo '  soak        setup, then RSS of the recorders and the node over SOAK_S s (600), side by side'
 	@echo '  loadtest    setup, then the node under real clients in other processes (LOAD_RUNS=3)'
 	@echo '  recordings  regenerate the sample recordings in recordings/ (MCAP + RRD)'
 	@echo '  stickslip   regenerate the stick-slip map in docs/stickslip/'
@@ -157,10 +157,26 @@ bench: setup
 	if [ -z "$$files" ]; then echo 'make bench: no benchmarks/*.py yet'; exit 0; fi; \
 	for f in $$files; do echo "== $$f"; $(ROS_ENV) '$(VPY)' "$$f"; done
 
-# RSS of the recorders at real time (scripts/soak.py); SOAK_S=3600 for an hour.
+# RSS for SOAK_S s of wall time (SOAK_S=3600 for an hour), three runs side by side: the
+# recorders in a script at real time (scripts/soak.py), the node at real_time_factor 1 with
+# MCAP + rerun save and at real_time_factor 0 with MCAP under nice 19 (scripts/soak_node.py,
+# the summed RSS of the node's process tree). Curves in build/soak/, printed at the end.
 SOAK_S ?= 600
+SOAK_EVERY ?= 30
+SOAK_OUT := $(CURDIR)/build/soak
 soak: setup
-	$(ROS_ENV) '$(VPY)' scripts/soak.py --duration '$(SOAK_S)'
+	@mkdir -p '$(SOAK_OUT)'
+	@echo '== soak: $(SOAK_S) s, curves in $(SOAK_OUT)'
+	@$(ROS_ENV) '$(VPY)' scripts/soak.py --duration '$(SOAK_S)' --every '$(SOAK_EVERY)' \
+		>'$(SOAK_OUT)/recorders.txt' 2>&1 & a=$$!; \
+	$(ROS_ENV) '$(VPY)' scripts/soak_node.py --duration '$(SOAK_S)' --every '$(SOAK_EVERY)' \
+		>'$(SOAK_OUT)/node-rtf1.txt' 2>&1 & b=$$!; \
+	$(ROS_ENV) '$(VPY)' scripts/soak_node.py --duration '$(SOAK_S)' --every '$(SOAK_EVERY)' \
+		--real-time-factor 0 --no-rerun --nice 19 >'$(SOAK_OUT)/node-rtf0.txt' 2>&1 & c=$$!; \
+	status=0; for pid in $$a $$b $$c; do wait $$pid || status=1; done; \
+	for run in recorders node-rtf1 node-rtf0; do \
+		echo "== $$run"; cat '$(SOAK_OUT)/'$$run.txt; done; \
+	exit $$status
 LOAD_RUNS ?= 3
 loadtest: setup
 	$(ROS_ENV) '$(VPY)' scripts/load_test.py --runs $(LOAD_RUNS)

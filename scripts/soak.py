@@ -3,10 +3,11 @@
     python scripts/soak.py [--duration S] [--every S] [--rate HZ] [--no-rerun]
                            [--rerun-interval S] [--out DIR]
 
-drives an McapSink and a RerunSink ('save') with the synthetic stream (tests/synthetic.py),
-paced at real time (one simulated second per wall second), and prints the resident set size
-(MB) every ``--every`` s, then the growth after the first 2 minutes (MB and MB/min). The
-recordings go to a temporary directory unless ``--out`` is given.
+drives an McapSink and a RerunSink ('save', without footer as the node's) with the synthetic
+stream (tests/synthetic.py), paced at real time (one simulated second per wall second), and
+prints the resident set size (MB) every ``--every`` s, then the growth after the first 2
+minutes (MB and MB/min). The recordings go to a temporary directory unless ``--out`` is given.
+The node itself: scripts/soak_node.py.
 """
 
 from __future__ import annotations
@@ -18,25 +19,19 @@ import time
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT), str(ROOT / 'tests')]
 
 import synthetic as syn  # noqa: E402
+from rss import growth_line, status_kb  # noqa: E402
 
 from drillstring_ros.recorders.mcap_sink import McapSink  # noqa: E402
 from drillstring_ros.stream import Event, Published, play  # noqa: E402
 
-WARM_UP = 120.0  # s of wall time excluded from the growth figure
-
 
 def rss_mb() -> float:
-    """Resident set size of this process (MB), from /proc/self/status."""
-    for line in Path('/proc/self/status').read_text().splitlines():
-        if line.startswith('VmRSS:'):
-            return int(line.split()[1]) / 1024.0
-    raise RuntimeError('no VmRSS in /proc/self/status')
+    """Resident set size of this process (MB)."""
+    return status_kb('self', 'VmRSS') / 1024.0
 
 
 def paced(events: Iterable[Event], every: float, curve: list[tuple[float, float]]) -> Iterator:
@@ -54,15 +49,6 @@ def paced(events: Iterable[Event], every: float, curve: list[tuple[float, float]
                 print(f'{elapsed:8.1f} s  RSS {curve[-1][1]:8.1f} MB', flush=True)
                 next_report += every
         yield event
-
-
-def growth(curve: list[tuple[float, float]]) -> tuple[float, float] | None:
-    """RSS growth after WARM_UP: (last - first point, MB) and the least-squares slope (MB/min)."""
-    after = [(t, m) for t, m in curve if t >= WARM_UP]
-    if len(after) < 2:
-        return None
-    t, m = np.array(after).T
-    return float(m[-1] - m[0]), float(np.polyfit(t / 60.0, m, 1)[0])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -87,7 +73,9 @@ def main(argv: list[str] | None = None) -> int:
 
             rrd = out / 'soak.rrd'
             sinks.append(
-                RerunSink('save', rrd, overwrite=True, flush_interval=args.rerun_interval)
+                RerunSink(
+                    'save', rrd, overwrite=True, footer=False, flush_interval=args.rerun_interval
+                )
             )
         for sink in sinks:
             sink.start(info)
@@ -100,12 +88,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f'{args.duration:8.1f} s  RSS {rss_mb():8.1f} MB (recorders closed)')
         sizes = ', '.join(f'{p.name} {p.stat().st_size / 1e6:.1f} MB' for p in out.glob('soak.*'))
         print(f'recordings: {sizes}')
-    result = growth(curve)
-    if result is not None:
-        print(
-            f'RSS growth after {WARM_UP:.0f} s: {result[0]:+.1f} MB, '
-            f'least-squares slope {result[1]:+.2f} MB/min'
-        )
+    print(growth_line(curve))
     errors = [s.error for s in sinks if s.error]
     for error in errors:
         print(f'soak: {error}', file=sys.stderr)

@@ -117,6 +117,13 @@ SENDS = textwrap.dedent(
 )
 
 
+def python(env: dict[str, str], *args: str) -> subprocess.CompletedProcess:
+    """This Python run with ``args`` in ``env``, its output captured."""
+    return subprocess.run(
+        [sys.executable, *args], capture_output=True, text=True, env=env, timeout=300
+    )
+
+
 def test_node_rrd_without_footer_keeps_memory_flat(tmp_path):
     """The node's .rrd (open_sinks' default) has no footer: 500 sends of about 15 chunks grow
     the process by less than 2 MB (0.6 MB measured; 11.6 MB with the footer, whose manifest
@@ -131,23 +138,11 @@ def test_node_rrd_without_footer_keeps_memory_flat(tmp_path):
         PYTHONPATH=str(Path(__file__).resolve().parents[1]),
     )
     env.pop('RUST_LOG', None)
-    out = subprocess.run(
-        [sys.executable, '-c', SENDS, str(rrd)],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=300,
-    )
+    out = python(env, '-c', SENDS, str(rrd))
     assert out.returncode == 0, out.stderr
     footer, error, grown_kb = out.stdout.split()
     assert (footer, error) == ('False', 'None')
     assert int(grown_kb) < 2048, f'grew {grown_kb} kB'
     assert 'WARN' not in out.stderr, out.stderr
-    verify = subprocess.run(
-        [sys.executable, '-m', 'rerun', 'rrd', 'verify', '--check-footers', 'false', str(rrd)],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,
-    )
+    verify = python(env, '-m', 'rerun', 'rrd', 'verify', '--check-footers', 'false', str(rrd))
     assert verify.returncode == 0, verify.stdout + verify.stderr

@@ -30,13 +30,13 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from mcap.writer import CompressionType, Writer
 from mcap_ros2._dynamic import serialize_dynamic
 
 from drillstring_ros.recorders import cdr, views
 from drillstring_ros.recorders import schemas as sc
 from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
-from drillstring_ros.recorders.mcap_index import PackedChunkIndexes, pack_chunk_indexes
+from drillstring_ros.recorders.mcap_index import PackedChunkIndexes
+from drillstring_ros.recorders.mcap_writer import ChunkWriter
 from drillstring_ros.recorders.output import OutputFile
 from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample
 
@@ -112,17 +112,22 @@ class McapSink(GuardedSink):
         self.clock = clock
         self.flush_interval = flush_interval
         self.chunk_size = chunk_size
-        self.counts: dict[str, int] = {t.name: 0 for t in sc.TOPICS}
         self._file = None
-        self._writer: Writer | None = None
+        self._writer: ChunkWriter | None = None
         self.chunk_indexes: PackedChunkIndexes | None = None
         self._channels: dict[str, int] = {}
         self._encoders: dict[str, object] = {}
         self._last_flush = 0.0
         self._setpoint: float | None = None
-        self._first_ns: int | None = None
-        self._last_ns = 0
         self._info: RunInfo | None = None
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Messages recorded so far per topic (canonical name)."""
+        return {
+            t.name: self._writer.count(self._channels[t.name]) if t.name in self._channels else 0
+            for t in sc.TOPICS
+        }
 
     # --- sink protocol ---------------------------------------------------------------------
     def start(self, info: RunInfo) -> None:
@@ -136,10 +141,8 @@ class McapSink(GuardedSink):
         self._info = info
         self.output.truncate()
         self._file = os.fdopen(os.dup(self.output.fd), 'wb')  # closed in close()
-        self._writer = Writer(
-            self._file, chunk_size=self.chunk_size, compression=CompressionType.ZSTD
-        )
-        self.chunk_indexes = pack_chunk_indexes(self._writer)
+        self._writer = ChunkWriter(self._file, self.chunk_size, 'zstd')
+        self.chunk_indexes = self._writer.chunk_indexes
         self._writer.start(profile='ros2', library=f'drillstring_ros {info.version}')
         for topic in self._topics():
             text = sc.schema_text(topic.msgtype)
@@ -242,6 +245,7 @@ class McapSink(GuardedSink):
 
     def _finish(self) -> None:
         """The rosbag2 metadata record, then summary and indexes."""
+        self._writer.flush()
         self._writer.add_metadata('rosbag2', self._rosbag2_metadata())
         self._writer.finish()
         self._file.flush()
@@ -271,21 +275,16 @@ class McapSink(GuardedSink):
         self._put(topic, ns, self._encoders[topic.name](message))
 
     def _put(self, topic: sc.Topic, ns: int, data: bytes) -> None:
-        self._writer.add_message(self._channels[topic.name], ns, data, ns)
-        self.counts[topic.name] += 1
-        if self._first_ns is None:
-            self._first_ns = ns
-        self._first_ns = min(self._first_ns, ns)
-        self._last_ns = max(self._last_ns, ns)
+        self._writer.add_message(self._channels[topic.name], ns, data)
 
     def _flush(self) -> None:
         self._writer.flush()
         self._last_flush = time.monotonic()
 
     def _rosbag2_metadata(self) -> dict[str, str]:
-        first = self._first_ns or 0
-        duration = self._last_ns - first if self._first_ns is not None else 0
-        total = sum(self.counts.values())
+        total = self._writer.message_count
+        first = self._writer.start_time
+        duration = self._writer.end_time - first
         info = self._info
         bag = {
             'rosbag2_bagfile_information': {

@@ -56,10 +56,12 @@ def free_running(env: dict[str, str]) -> None:
     )
 
 
-def node_rtf(env: dict[str, str], *params: str) -> tuple[float, float] | None:
-    """The node's real-time factor as fast as possible for RECORDED_DURATION s, and the CPU time
-    of the whole process (all threads, start-up included) in s."""
-    duration = f'duration:={RECORDED_DURATION}'
+def node_rtf(
+    env: dict[str, str], *params: str, duration: float = RECORDED_DURATION
+) -> tuple[float, float] | None:
+    """The node's real-time factor as fast as possible for ``duration`` s (simulated), and the
+    CPU time of the whole process (all threads, start-up included) in s."""
+    duration = f'duration:={duration}'
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     sim = SimProcess(sim_command(PREFIX), env, duration, 'real_time_factor:=0', *params)
     code, out, err = sim.finish(timeout=600.0)

@@ -44,7 +44,7 @@ help:
 	@echo '  test-msgs   setup, then tf2_msgs (for the tests only) built into the venv'
 	@echo '  lint        ruff check and ruff format --check'
 	@echo '  format      ruff format and ruff check --fix'
-	@echo '  bench       setup, then run benchmarks/*.py'
+	@echo '  bench       setup, then the speed figures on one page (BENCH_ROUNDS=3 rounds)'
 	@echo '  soak        setup, then RSS of the recorders and the node over SOAK_S s (600), side by side'
 	@echo '  loadtest    setup, then the node under real clients in other processes (LOAD_RUNS=3)'
 	@echo '  recordings  regenerate the sample recordings in recordings/ (MCAP + RRD)'
@@ -152,10 +152,11 @@ test-noble: check
 	AMENT_PREFIX_PATH='$(NOBLE_VENV)' ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST \
 		DRILLSTRING_VENV='$(NOBLE_VENV)' '$(NOBLE_VENV)/bin/python' -m pytest tests -ra
 
+# The speed figures on one page (about 10 min at 3 rounds); BENCH_ROUNDS=9 for firmer medians.
+# The other benchmarks/*.py (per-step cost, Monte Carlo memory, recorders per sample) run alone.
+BENCH_ROUNDS ?= 3
 bench: setup
-	@files=$$(ls benchmarks/*.py 2>/dev/null || true); \
-	if [ -z "$$files" ]; then echo 'make bench: no benchmarks/*.py yet'; exit 0; fi; \
-	for f in $$files; do echo "== $$f"; $(ROS_ENV) '$(VPY)' "$$f"; done
+	$(ROS_ENV) '$(VPY)' benchmarks/page.py --rounds '$(BENCH_ROUNDS)'
 
 # RSS for SOAK_S s of wall time (SOAK_S=3600 for an hour), three runs side by side: the
 # recorders in a script at real time (scripts/soak.py), the node at real_time_factor 1 with

@@ -1,10 +1,13 @@
-"""The rerun recording's layout: the default blueprint and the borehole of the 3D view.
+"""The rerun recording's layout: the default blueprint, the borehole of the 3D view and its
+lateral exaggeration.
 
 ``rr`` / ``rrb`` are the ``rerun`` and ``rerun.blueprint`` modules, passed in by the recorder
 (rerun is an optional dependency, imported only when a recording starts).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -65,3 +68,20 @@ def default_blueprint(rrb, exaggeration: float):
         row_shares=[3, 2, 2, 1],
     )
     return rrb.Blueprint(rrb.Horizontal(left, right, column_shares=[1, 1]), collapse_panels=True)
+
+
+def nice_factor(value: float) -> float:
+    """The largest of 1, 2, 5 x 10^k not above ``value`` (at least 1)."""
+    if value <= 1.0:
+        return 1.0
+    exponent = math.floor(math.log10(value))
+    for mantissa in (5.0, 2.0, 1.0):
+        if mantissa * 10.0**exponent <= value:
+            return mantissa * 10.0**exponent
+    return 10.0**exponent
+
+
+def exaggeration_for(info: RunInfo) -> float:
+    """Lateral scale of the 3D view: the borehole diameter drawn at about 1/10 of the length."""
+    length = float(info.node_x[-1] - info.node_x[0])
+    return nice_factor(length / (10.0 * 2.0 * info.borehole_radius))

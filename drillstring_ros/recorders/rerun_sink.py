@@ -26,7 +26,6 @@ lateral scale exaggerated by ``exaggeration``), ``events/{contact,commands}`` an
 
 from __future__ import annotations
 
-import math
 import re
 import socket
 import subprocess
@@ -40,7 +39,11 @@ from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.recorders.output import OutputFile
 from drillstring_ros.recorders.rerun_columns import ArrowBatch, tensor_column, tensor_type
 from drillstring_ros.recorders.rerun_import import import_rerun
-from drillstring_ros.recorders.rerun_layout import borehole_lines, default_blueprint
+from drillstring_ros.recorders.rerun_layout import (
+    borehole_lines,
+    default_blueprint,
+    exaggeration_for,
+)
 from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample, diagnostic_number
 
 TIMELINE = 'sim_time'
@@ -68,7 +71,7 @@ SERIES = {
     'top_drive/torque': ('top_torque', 'top-drive torque (N m)', (240, 160, 30)),
     'top_drive/hook_load': ('hook_load', 'hook load (N)', (100, 60, 180)),
 }
-# Stick-slip metrics (drillstring/metrics), logged as they arrive: entity -> (legend, RGB).
+# Stick-slip metrics (drillstring/metrics), sent with the scalars: entity -> (legend, RGB).
 METRIC_SERIES = {
     'metrics/severity': ('stick-slip severity', (230, 80, 40)),
     'metrics/stall_fraction': ('stall fraction', (40, 120, 220)),
@@ -82,23 +85,6 @@ LATERAL_SERIES = {
     'lateral/max_radial': ('max radial displacement (m)', (230, 80, 40)),
     'lateral/contacts': ('nodes in contact', (200, 30, 30)),
 }
-
-
-def nice_factor(value: float) -> float:
-    """The largest of 1, 2, 5 x 10^k not above ``value`` (at least 1)."""
-    if value <= 1.0:
-        return 1.0
-    exponent = math.floor(math.log10(value))
-    for mantissa in (5.0, 2.0, 1.0):
-        if mantissa * 10.0**exponent <= value:
-            return mantissa * 10.0**exponent
-    return 10.0**exponent
-
-
-def exaggeration_for(info: RunInfo) -> float:
-    """Lateral scale of the 3D view: the borehole diameter drawn at about 1/10 of the length."""
-    length = float(info.node_x[-1] - info.node_x[0])
-    return nice_factor(length / (10.0 * 2.0 * info.borehole_radius))
 
 
 class RerunSink(GuardedSink):
@@ -144,6 +130,7 @@ class RerunSink(GuardedSink):
         self._values: dict[str, list[float]] = {k: [] for k in SERIES}
         self._lat_times: list[int] = []  # sim_time of buffered lateral samples, ns
         self._lat_values: dict[str, list[float]] = {k: [] for k in LATERAL_SERIES}
+        self._metrics: list[tuple[int, dict[str, float]]] = []  # (sim_time ns, values)
         self._strings: list[np.ndarray] = []  # buffered scene/string points, (n_nodes, 3) each
         self._touching: list[np.ndarray] = []  # buffered scene/contacts points, (k, 3) each
         self._radials: list[np.ndarray] = []  # buffered lateral/radial profiles, (n_nodes,) each
@@ -217,11 +204,8 @@ class RerunSink(GuardedSink):
 
     @guarded
     def metrics(self, stamp: float, values: dict[str, float]) -> None:
-        """One point on each ``metrics/<field>`` series."""
-        rr, rec = self._rr, self._rec
-        rec.set_time(TIMELINE, duration=sim_duration(stamp))
-        for key, value in values.items():
-            self._log(f'metrics/{key}', rr.Scalars(float(value)))
+        """One point on each ``metrics/<field>`` series (buffered, sent with the scalars)."""
+        self._metrics.append((round(float(stamp) * 1e9), dict(values)))
 
     @guarded
     def diagnostics(self, stamp: float, values: DiagnosticValues) -> None:
@@ -309,6 +293,14 @@ class RerunSink(GuardedSink):
             if series is self._lat_values:
                 self._send_scene(times)
             stamps.clear()
+        for key in dict.fromkeys(k for _, values in self._metrics for k in values):
+            rows = [(t, float(values[key])) for t, values in self._metrics if key in values]
+            stamps = np.array([t for t, _ in rows], dtype='timedelta64[ns]')
+            scalars = rr.Scalars.columns(scalars=[v for _, v in rows])
+            self._send_columns(
+                f'metrics/{key}', rr.TimeColumn(TIMELINE, duration=stamps), len(rows), scalars
+            )
+        self._metrics.clear()
         self._last_send = time.monotonic()
 
     def _send_scene(self, times) -> None:

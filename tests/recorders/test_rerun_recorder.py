@@ -18,13 +18,12 @@ rr = pytest.importorskip('rerun')
 
 import synthetic as syn  # noqa: E402
 
+from drillstring_ros.recorders.rerun_layout import exaggeration_for, nice_factor  # noqa: E402
 from drillstring_ros.recorders.rerun_sink import (  # noqa: E402
     LATERAL_SERIES,
     METRIC_SERIES,
     SERIES,
     RerunSink,
-    exaggeration_for,
-    nice_factor,
 )
 from drillstring_ros.stream import Published, play  # noqa: E402
 

@@ -2,9 +2,10 @@
 
 The stream is the node's default one: samples at 100 Hz (budget 10 ms of wall time each at
 real-time factor 1), a lateral profile every 10th sample. Prints the cost of each sink per
-sample and as a fraction of the budget (in the calling thread, as written by the sinks
-themselves), then the real-time factor of a simulation without and with both recorders opened
-as ``drillstring simulate`` opens them (``open_sinks``: each on a writer thread of its own).
+sample, CPU time of every thread of the process (rerun encodes and writes on threads of its
+own), and as a fraction of the budget, then the real-time factor of a simulation without and
+with both recorders opened as ``drillstring simulate`` opens them (``open_sinks``: each on a
+writer thread of its own).
 """
 
 from __future__ import annotations
@@ -29,18 +30,18 @@ REPEATS = 3  # the best of, against the load of a shared machine
 
 
 def cost_per_sample(make_sinks, events) -> float:
-    """Wall time (s) per published sample of feeding ``events`` to started sinks, close
-    included (start, which imports rerun and opens the file, is not)."""
+    """CPU time (s, every thread) per published sample of feeding ``events`` to started
+    sinks, close included (start, which imports rerun and opens the file, is not)."""
     info = syn.run_info(publish_rate=PUBLISH_RATE)
     sinks = make_sinks()
     for sink in sinks:
         sink.start(info)
-    start = time.perf_counter()
+    start = time.process_time()
     samples = play(sinks, events)
     for sink in sinks:
         sink.close()
         assert sink.error is None, sink.error
-    return (time.perf_counter() - start) / samples
+    return (time.process_time() - start) / samples
 
 
 def simulation_rtf(tmp: Path, duration: float = 2.0) -> tuple[float, float]:
@@ -81,7 +82,7 @@ def main() -> None:
         for name, make in cases.items():
             cost = min(cost_per_sample(make, events) for _ in range(REPEATS))
             print(
-                f'{name:14s} {cost * 1e6:8.1f} us/sample  = {cost / budget:6.3f} of the '
+                f'{name:14s} {cost * 1e6:8.1f} CPU us/sample = {cost / budget:6.4f} of the '
                 f'real-time budget ({budget * 1e3:g} ms)'
             )
         plain, recorded = simulation_rtf(tmp)

@@ -1,31 +1,43 @@
 """A recorder on a thread of its own behind a bounded queue, off the stepping thread.
 
-``write``, ``command`` and ``diagnostics`` queue the call and return; the writer thread makes
-the calls in order. Nothing is dropped: when the queue is full the caller waits for room, so a
-run as fast as possible slows down to the pace of its slowest recorder, and at real time a
-writer that cannot keep up shows as ``waits`` (calls that found the queue full) and ``backlog``.
-The queue holds at most ``capacity`` calls (0.5 s of the default 100 Hz stream), so a killed
-process loses at most that besides what the recorder itself had not flushed.
+``write``, ``command`` and ``diagnostics`` add the call to a batch and return; a batch goes
+to the queue when it holds ``batch`` calls or its first call is ``interval`` s (wall) old, and
+the writer thread makes the calls in order. Handing over batches wakes the writer once per
+batch rather than per call, and the recorder's code runs many calls in a row. Nothing is
+dropped: when the queue is full the caller waits for room, so a run as fast as possible slows
+down to the pace of its slowest recorder, and at real time a writer that cannot keep up shows
+as ``waits`` (batches that found the queue full) and ``backlog``. At real time (100 Hz) a batch
+holds 0.05 s of the stream and the queue ``capacity`` batches, so a killed process loses at
+most about 0.45 s besides what the recorder itself had not flushed.
 """
 
 from __future__ import annotations
 
 import queue
 import threading
+import time
 from collections.abc import Callable
 
 from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample, Sink
 
-CAPACITY = 50  # queued calls
+CAPACITY = 8  # queued batches
+BATCH = 32  # calls per batch at most
+INTERVAL = 0.05  # s of wall time the first call of a batch waits at most for its hand-over
 
 
 class ThreadedSink:
     """``sink`` (a started-on-demand Sink) written by a thread of its own; same protocol."""
 
-    def __init__(self, sink: Sink, capacity: int = CAPACITY) -> None:
+    def __init__(
+        self, sink: Sink, capacity: int = CAPACITY, batch: int = BATCH, interval: float = INTERVAL
+    ) -> None:
         self.sink = sink
         self.waits = 0
-        self._queue: queue.Queue[tuple[Callable, tuple] | None] = queue.Queue(capacity)
+        self.batch = batch
+        self.interval = interval
+        self._queue: queue.Queue[list[tuple[Callable, tuple]] | None] = queue.Queue(capacity)
+        self._batch: list[tuple[Callable, tuple]] = []
+        self._since = 0.0  # wall time of the batch's first call, s
         self._thread: threading.Thread | None = None
         self._closed = False
         self._failure: str | None = None
@@ -36,7 +48,7 @@ class ThreadedSink:
 
     @property
     def backlog(self) -> int:
-        """Calls queued and not yet made."""
+        """Batches queued and not yet written."""
         return self._queue.qsize()
 
     def open(self) -> None:
@@ -76,6 +88,8 @@ class ThreadedSink:
         """Make every queued call, then close the recorder. Idempotent; never raises."""
         if self._closed:
             return
+        if self._thread is not None:
+            self._hand_over()
         self._closed = True
         if self._thread is not None:
             self._queue.put(None)
@@ -85,19 +99,32 @@ class ThreadedSink:
     def _put(self, method: Callable, args: tuple) -> None:
         if self._closed or self._thread is None:
             return
+        now = time.monotonic()
+        if not self._batch:
+            self._since = now
+        self._batch.append((method, args))
+        if len(self._batch) >= self.batch or now - self._since >= self.interval:
+            self._hand_over()
+
+    def _hand_over(self) -> None:
+        """The batch in progress to the queue (waits while the queue is full)."""
+        if not self._batch:
+            return
         if self._queue.full():
             self.waits += 1
-        self._queue.put((method, args))
+        batch, self._batch = self._batch, []
+        self._queue.put(batch)
 
     def _run(self) -> None:
-        while (item := self._queue.get()) is not None:
-            method, args = item
+        while (batch := self._queue.get()) is not None:
             if self._failure is not None:
                 continue  # keep draining: the callers never wait on a dead writer
-            try:
-                method(*args)
-            except Exception as exc:  # a recorder that raises is a failed recording
-                self._failure = f'{type(exc).__name__}: {exc}'
+            for method, args in batch:
+                try:
+                    method(*args)
+                except Exception as exc:  # a recorder that raises is a failed recording
+                    self._failure = f'{type(exc).__name__}: {exc}'
+                    break
 
 
 def lag_text(sink: Sink) -> str:
@@ -106,4 +133,4 @@ def lag_text(sink: Sink) -> str:
     waits = getattr(sink, 'waits', 0)
     if not waits:
         return ''
-    return f' (writer behind: queue full {waits} times, {sink.backlog} calls queued)'
+    return f' (writer behind: queue full {waits} times, {sink.backlog} batches queued)'

@@ -90,7 +90,7 @@ def test_a_full_queue_holds_the_caller_back_and_loses_nothing():
     samples = [syn.sample_at(0.01 * k, info, syn.TOP_SPEED) for k in range(1, 8)]
     inner = Recording()
     inner.gate.clear()
-    sink = ThreadedSink(inner, capacity=2)
+    sink = ThreadedSink(inner, capacity=2, batch=1)
     sink.start(info)
     sink.write(samples[0], False)
     inner.entered.wait()  # the writer holds samples[0]; the queue is empty
@@ -105,6 +105,28 @@ def test_a_full_queue_holds_the_caller_back_and_loses_nothing():
     assert 'queue full' in lag_text(sink)
     inner.gate.set()
     caller.join()
+    sink.close()
+    assert [c[1] for c in inner.calls if c[0] == 'write'] == [s.time for s in samples]
+
+
+def test_calls_go_over_in_batches_of_a_size_or_an_age():
+    info = syn.run_info()
+    samples = [syn.sample_at(0.01 * k, info, syn.TOP_SPEED) for k in range(1, 9)]
+    inner = Recording()
+    sink = ThreadedSink(inner, batch=4, interval=3600.0)
+    sink.start(info)
+    for sample in samples[:3]:
+        sink.write(sample, False)
+    assert sink.backlog == 0 and not inner.entered.is_set()  # still with the caller
+    inner.gate.clear()
+    sink.write(samples[3], False)
+    inner.entered.wait()  # a full batch went over
+    sink.interval = 0.0  # from now on every call is old enough to go at once
+    sink.write(samples[4], False)
+    assert sink.backlog == 1
+    inner.gate.set()
+    for sample in samples[5:]:
+        sink.write(sample, False)
     sink.close()
     assert [c[1] for c in inner.calls if c[0] == 'write'] == [s.time for s in samples]
 

@@ -35,6 +35,9 @@ IMPORT_KEYS = {
     'tqdm': 'python3-tqdm',
     'mcap': 'mcap-ros2-support',
     'mcap_ros2': 'mcap-ros2-support',
+    # The chunk compressors of the MCAP writer: dependencies of mcap (Requires-Dist).
+    'zstandard': 'mcap-ros2-support',
+    'lz4': 'mcap-ros2-support',
 }
 # Import name -> its PyPI distribution in requirements-jazzy.txt (no rosdep key on noble).
 PIP_ONLY = {'numba': 'numba'}

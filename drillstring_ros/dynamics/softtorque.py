@@ -12,6 +12,12 @@ string) that removes the mean drilling torque, so that the mean speed stays at t
 setpoint. ``Z = Ip sqrt(G rho)`` is the impedance of the top section (dynamics/torsion.py) and
 the corner frequency is a fraction of the first torsional frequency, so that the high-pass
 passes the stick-slip oscillation with little gain and phase error.
+
+What a top drive reports is not always the string torque: the kinematic drive reports the
+torque it applies to the string, the PI drive its motor torque ``T_m``, which exceeds it by the
+rotor's inertia torque, ``T_s = T_m - J dw/dt`` (:class:`StringTorque`). Fed ``T_m`` itself,
+the law and the stiff speed loop close a loop of gain ``kp / Z`` (23 with the defaults) that
+diverges within a few control periods.
 """
 
 from __future__ import annotations
@@ -31,15 +37,56 @@ def default_corner(config: Config) -> float:
     return CORNER_FRACTION * first_frequency(config)
 
 
+class StringTorque:
+    """The torque the drive applies to the string (N m) from successive top-drive states.
+
+    ``inertia`` (kg m^2) is the rotor inertia of a drive that reports its motor torque (the PI
+    drive), 0 for one that reports the string torque (the kinematic drive). Each call gives
+    the reported torque (N m), the measured speed (rad/s) and the time since the last call
+    (s); ``dw/dt`` is the speed's finite difference over it (0 on the first call).
+    """
+
+    def __init__(self, inertia: float = 0.0) -> None:
+        if not (math.isfinite(inertia) and inertia >= 0.0):
+            raise ValueError(f'inertia must be finite and >= 0 kg m^2, got {inertia}')
+        self.inertia = float(inertia)
+        self._speed: float | None = None
+
+    @classmethod
+    def from_config(cls, config: Config) -> StringTorque:
+        """For the configured top drive: its rotor inertia with ``top_drive.model: pi``."""
+        drive = config.top_drive
+        return cls(drive.inertia if drive.model == 'pi' else 0.0)
+
+    def reset(self) -> None:
+        """Forget the last speed: the next call has no inertia torque."""
+        self._speed = None
+
+    def __call__(self, torque: float, speed: float, dt: float) -> float:
+        """``torque - inertia dw/dt``, N m."""
+        last, self._speed = self._speed, speed
+        if last is None or dt <= 0.0 or self.inertia == 0.0:
+            return torque
+        return torque - self.inertia * (speed - last) / dt
+
+
 class SoftTorque:
     """Speed correction from the high-passed top torque over the pipe's impedance.
 
     ``impedance`` N m s/rad, ``corner`` rad/s; commands are kept within [0, ``max_speed``]
     rad/s, the setpoints the simulator accepts. Each call gives the time step since the last
     one (s): the one-pole high-pass is discretised with its exact pole ``exp(-corner dt)``.
+    ``string_torque`` turns the drive's reported state into the string torque the law acts on
+    (:meth:`state_command`).
     """
 
-    def __init__(self, impedance: float, corner: float, max_speed: float = math.inf) -> None:
+    def __init__(
+        self,
+        impedance: float,
+        corner: float,
+        max_speed: float = math.inf,
+        string_torque: StringTorque | None = None,
+    ) -> None:
         if not (impedance > 0.0 and corner > 0.0 and max_speed > 0.0):
             raise ValueError(
                 f'impedance, corner and max_speed must be positive, got {impedance}, {corner}, '
@@ -48,15 +95,22 @@ class SoftTorque:
         self.impedance = float(impedance)
         self.corner = float(corner)
         self.max_speed = float(max_speed)
+        self.string_torque = StringTorque() if string_torque is None else string_torque
         self._last: float | None = None
         self._high = 0.0
 
     @classmethod
     def from_config(cls, config: Config, corner: float | None = None) -> SoftTorque:
         """The law for ``config``: impedance of the top section, corner by default
-        :func:`default_corner`, the configured top-speed limit."""
+        :func:`default_corner`, the configured top-speed limit, the string torque of the
+        configured top drive."""
         corner = default_corner(config) if corner is None else corner
-        return cls(impedance(config), corner, config.operation.max_top_speed)
+        return cls(
+            impedance(config),
+            corner,
+            config.operation.max_top_speed,
+            StringTorque.from_config(config),
+        )
 
     @property
     def high_passed(self) -> float:
@@ -67,6 +121,7 @@ class SoftTorque:
         """Forget the filter state: the next torque starts the high-pass from zero."""
         self._last = None
         self._high = 0.0
+        self.string_torque.reset()
 
     def correction(self, top_torque: float, dt: float) -> float:
         """Speed correction (rad/s) for the top torque (N m) ``dt`` s after the last one."""
@@ -79,3 +134,8 @@ class SoftTorque:
         """Speed setpoint (rad/s): ``nominal`` corrected for the top torque (N m) ``dt`` s
         after the last one, within [0, max_speed]."""
         return min(max(nominal + self.correction(top_torque, dt), 0.0), self.max_speed)
+
+    def state_command(self, nominal: float, torque: float, speed: float, dt: float) -> float:
+        """Speed setpoint (rad/s) from the top drive's reported torque (N m) and measured speed
+        (rad/s) ``dt`` s after the last state: :meth:`command` on the string torque."""
+        return self.command(nominal, self.string_torque(torque, speed, dt), dt)

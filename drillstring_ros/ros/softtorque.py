@@ -1,14 +1,18 @@
 """The ``softtorque`` example node: torque-feedback stick-slip mitigation on the ROS graph.
 
 On every ``top_drive/state`` message (speed, torque; header.stamp = simulated time) it
-publishes on ``top_drive/speed_cmd`` the setpoint ``nominal - HP(torque) / Z`` of
+publishes on ``top_drive/speed_cmd`` the setpoint ``nominal - HP(T_s) / Z`` of
 :class:`drillstring_ros.dynamics.softtorque.SoftTorque`, stamped with the state's stamp; the
-high-pass advances by the stamp difference of successive states. A repeated stamp repeats the
-last command; a stamp that goes back (a simulator reset) restarts the filter.
+high-pass advances by the stamp difference of successive states. ``T_s`` is the string torque:
+the state's torque with the kinematic drive; with ``top_drive.model: pi`` in ``config``, whose
+state reports the motor torque, the torque less the rotor's inertia torque ``J dw/dt`` (J =
+``top_drive.inertia``, dw/dt the speed's difference between successive states). A repeated
+stamp repeats the last command; a stamp that goes back (a simulator reset) restarts the filter.
 
 Parameters (SI units):
 - ``config`` (string): the simulator's configuration file ('' = the defaults), from which the
-  drill pipe's impedance Z, the first torsional frequency and the speed limit are derived;
+  drill pipe's impedance Z, the first torsional frequency, the speed limit and the top drive
+  (model, inertia) are derived: give the file the simulator runs;
 - ``nominal`` (double, rad/s): the mean speed setpoint (default operation.top_speed);
 - ``corner`` (double, rad/s): corner of the high-pass (0 = the default, a third of the first
   torsional frequency);
@@ -66,7 +70,8 @@ class SoftTorqueNode(Node):
         self.create_subscription(TopDriveState, 'top_drive/state', self._on_state, command_qos())
         self.get_logger().info(
             f'softtorque: Z = {self.law.impedance:.1f} N m s/rad, corner '
-            f'{self.law.corner:.4f} rad/s, nominal {self.nominal} rad/s, '
+            f'{self.law.corner:.4f} rad/s, {cfg.top_drive.model} drive (inertia torque of '
+            f'{self.law.string_torque.inertia:g} kg m^2 removed), nominal {self.nominal} rad/s, '
             f'{"enabled" if self.enabled else "disabled"}'
         )
 
@@ -103,7 +108,7 @@ class SoftTorqueNode(Node):
         if t != self._last_stamp:
             if self.enabled:
                 dt = 0.0 if self._last_stamp is None else t - self._last_stamp
-                self._last_cmd = self.law.command(self.nominal, msg.torque, dt)
+                self._last_cmd = self.law.state_command(self.nominal, msg.torque, msg.speed, dt)
             else:
                 self._last_cmd = self.nominal
             self._last_stamp = t

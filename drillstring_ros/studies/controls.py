@@ -21,21 +21,19 @@ def run_with_law(
     """``duration`` s of the simulator in control periods of 1 / ``rate`` s, the setpoint from
     ``law`` and the string torque at the top (the nominal top speed when ``law`` is None).
 
-    The string torque is the sample's top torque with the kinematic drive; with the PI drive,
-    whose sample reports the motor torque, it is the motor torque less the rotor's inertia
-    torque over the last period, ``T_m - J dw/dt`` (fed the motor torque itself, the law and
-    the speed loop form a loop of gain kp / Z, 23 with the defaults, that diverges).
+    The law gets the sample's top torque and speed (:meth:`SoftTorque.state_command`: with the
+    PI drive, the motor torque less the rotor's inertia torque over the last period).
     """
     sim = Simulator(config)
     nominal = config.operation.top_speed
-    inertia = config.top_drive.inertia if config.top_drive.model == 'pi' else 0.0
     s = sim.sample()
-    last_speed = s.top_speed
     out = []
     for k in range(1, int(round(duration * rate)) + 1):
-        string_torque = s.top_torque - inertia * (s.top_speed - last_speed) * rate
-        last_speed = s.top_speed
-        setpoint = nominal if law is None else law.command(nominal, string_torque, 1.0 / rate)
+        setpoint = (
+            nominal
+            if law is None
+            else law.state_command(nominal, s.top_torque, s.top_speed, 1.0 / rate)
+        )
         s = sim.step(k / rate, setpoint)
         out.append(s)
     return out

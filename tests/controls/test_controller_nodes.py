@@ -25,7 +25,8 @@ from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
 from rclpy.signals import SignalHandlerOptions  # noqa: E402
 
 from drillstring_ros.config import load_config  # noqa: E402
-from drillstring_ros.dynamics.softtorque import SoftTorque  # noqa: E402
+from drillstring_ros.dynamics.softtorque import SoftTorque, default_corner  # noqa: E402
+from drillstring_ros.dynamics.torsion import impedance  # noqa: E402
 from drillstring_ros.ros.controller import command_qos, seconds  # noqa: E402
 from drillstring_ros.ros.driller import ScheduleError, parse_schedule  # noqa: E402
 
@@ -216,21 +217,85 @@ def test_softtorque_applies_the_law_and_passes_the_nominal_when_disabled(start_p
     assert proc.stop() == 0, proc.output()
 
 
-def test_softtorque_closes_the_loop_with_the_real_simulator(start_process, tmp_path):
-    # The simulator and the controller as two processes; the simulator records the commands it
-    # receives. Their timing depends on the machine's load: this checks that the loop closes
-    # (commands accepted, moving with the torque), not the figures of docs/controls.md.
-    from drillstring_ros.recorders.mcap_source import McapSource
-    from drillstring_ros.stream import Command
+def stamp_seconds(t: float) -> float:
+    """``t`` as the node reads it back from a message stamp (whole nanoseconds)."""
+    return seconds(state_stamp(t).header.stamp)
 
-    nominal = load_config().operation.top_speed
-    controller = start_process([str(VENV_BIN / 'drillstring-softtorque')], name='softtorque')
+
+def pi_config(tmp_path: Path) -> tuple[Path, object]:
+    """A configuration file with the PI top drive, and the configuration it gives."""
+    path = tmp_path / 'pi.yaml'
+    path.write_text('top_drive: {model: pi}\n')
+    return path, load_config(path)
+
+
+def test_softtorque_with_the_pi_drive_acts_on_the_motor_torque_less_the_inertia_torque(
+    start_process, fake_sim, tmp_path
+):
+    # The PI drive's state reports the motor torque; the law must get T - J dw/dt, dw/dt the
+    # speed's difference between successive states, computed here by hand.
+    path, cfg = pi_config(tmp_path)
+    inertia = cfg.top_drive.inertia
+    nominal = cfg.operation.top_speed
+    proc = start_process(
+        [str(VENV_BIN / 'drillstring-softtorque'), '--ros-args', '-p', f'config:={path}'],
+        name='softtorque',
+    )
+    assert proc.wait_for('enabled', timeout=60.0), proc.output()
+    assert f'pi drive (inertia torque of {inertia:g} kg m^2 removed)' in proc.output()
+    law = SoftTorque(impedance(cfg), default_corner(cfg), cfg.operation.max_top_speed)
+    w = 2 * math.pi * 0.23
+    dt = 0.01
+
+    def state(t: float) -> tuple[float, float]:
+        return 6.0e3 + 3.0e3 * math.sin(w * t), nominal + 0.3 * math.cos(w * t)
+
+    last = None
+    removed = []
+    for k in range(150):
+        t = k * dt
+        torque, speed = state(t)
+        got, _ = fake_sim.step(t, torque, speed)
+        string = torque
+        if last is not None:
+            step = stamp_seconds(t) - stamp_seconds(last[0])
+            string = torque - inertia * (speed - last[1]) / step
+        removed.append(torque - string)
+        assert got == pytest.approx(law.command(nominal, string, dt), abs=1e-9), t
+        last = (t, speed)
+    assert max(abs(r) for r in removed) > 0.1 * 3.0e3  # J dw/dt is not small against T
+    assert proc.stop() == 0, proc.output()
+
+
+@pytest.mark.parametrize('drive', ['kinematic', 'pi'])
+def test_softtorque_closes_the_loop_with_the_real_simulator(start_process, tmp_path, drive):
+    # The simulator and the controller as two processes on one configuration file; the
+    # simulator records the states it publishes and the commands it receives. Their timing
+    # depends on the machine's load, so this checks each command against the law predicted
+    # one period ahead from the recorded states and the previous command (whatever state the
+    # controller saw first; where it answered the two states before, so it saw them: a state
+    # it missed changes its speed difference), and that the loop does not diverge as it does
+    # when fed the PI drive's motor torque itself.
+    from drillstring_ros.recorders.mcap_source import McapSource
+    from drillstring_ros.stream import Command, Published
+
+    path = tmp_path / 'drive.yaml'
+    path.write_text(f'top_drive: {{model: {drive}}}\n')
+    cfg = load_config(path)
+    nominal = cfg.operation.top_speed
+    inertia = cfg.top_drive.inertia if drive == 'pi' else 0.0
+    controller = start_process(
+        [str(VENV_BIN / 'drillstring-softtorque'), '--ros-args', '-p', f'config:={path}'],
+        name='softtorque',
+    )
     assert controller.wait_for('enabled', timeout=60.0), controller.output()
     mcap = tmp_path / 'loop.mcap'
     sim = start_process(
         [
             str(VENV_BIN / 'drillstring-sim'),
             '--ros-args',
+            '-p',
+            f'config_file:={path}',
             '-p',
             'duration:=5.0',
             '-p',
@@ -242,7 +307,46 @@ def test_softtorque_closes_the_loop_with_the_real_simulator(start_process, tmp_p
     )
     assert sim.wait(timeout=240.0) == 0, sim.output()
     assert controller.stop() == 0, controller.output()
-    commands = [e for e in McapSource(mcap).events() if isinstance(e, Command)]
+    events = list(McapSource(mcap).events())
+    commands = [e for e in events if isinstance(e, Command)]
     assert len(commands) > 100, sim.output()
     assert all(c.accepted for c in commands)
     assert max(abs(c.speed - nominal) for c in commands) > 0.1  # the law acts on the torque
+    states = {
+        round(stamp_seconds(e.sample.time), 9): e.sample
+        for e in events
+        if isinstance(e, Published)
+    }
+    times = sorted(states)
+    index = {t: i for i, t in enumerate(times)}
+    answered = {round(c.header.sec + 1e-9 * c.header.nanosec, 9): c.speed for c in commands}
+    law = SoftTorque.from_config(cfg)
+    checked, raw_gap = 0, 0.0
+    for t, cmd in answered.items():
+        i = index[t]
+        # the controller answered (so saw) the states at i - 2 and i - 1, and did not clip
+        prev_cmd = answered.get(times[i - 1]) if i >= 2 else None
+        seen = prev_cmd is not None and times[i - 2] in answered
+        if not (seen and 0.0 < prev_cmd < law.max_speed and 0.0 < cmd < law.max_speed):
+            continue
+        s0, s1, s2 = (states[times[j]] for j in (i - 2, i - 1, i))
+        dt1, dt2 = times[i - 1] - times[i - 2], times[i] - times[i - 1]
+        ts1 = s1.top_torque - inertia * (s1.top_speed - s0.top_speed) / dt1
+        ts2 = s2.top_torque - inertia * (s2.top_speed - s1.top_speed) / dt2
+        high = (nominal - prev_cmd) * law.impedance
+        predicted = nominal - math.exp(-law.corner * dt2) * (high + ts2 - ts1) / law.impedance
+        assert cmd == pytest.approx(predicted, abs=1e-9), t
+        raw = (
+            nominal
+            - math.exp(-law.corner * dt2) * (high + s2.top_torque - s1.top_torque) / law.impedance
+        )
+        raw_gap = max(raw_gap, abs(raw - predicted))
+        checked += 1
+    assert checked > 100
+    if drive == 'pi':
+        assert raw_gap > 1e-3  # the inertia torque changes the commands
+        # fed the motor torque, half of the commands are clipped at 0 or max_top_speed from
+        # the first second on and the top speed falls to 0.05 rad/s by 3 s (Python API); here
+        # none is clipped and the top turns through the start-up transient (0.9 .. 5.3 rad/s)
+        assert all(0.0 < c.speed < law.max_speed for c in commands)
+        assert min(states[t].top_speed for t in times) > 0.1 * nominal

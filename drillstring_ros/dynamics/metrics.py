@@ -4,7 +4,7 @@ Over the last ``window`` s of samples (a ring buffer; O(1) per sample, the figur
 over the buffer when asked for):
 
 - severity: (max - min) / (2 mean) of the bit speed (0 for a steady bit, 1 when it stalls
-  with a symmetric oscillation);
+  with a symmetric oscillation), :func:`severity`, also the run summary's;
 - stall fraction: share of samples with the bit speed below ``STALL_RATIO`` times the top speed
   (the stall test of the run summary);
 - mean ROP (m/s), mean WOB (N), mean surface torque (N m);
@@ -27,6 +27,13 @@ from drillstring_ros.dynamics.torsion import first_period
 from drillstring_ros.stream import Sample
 
 WINDOW_PERIODS = 2.0  # default window, in first torsional periods
+
+
+def severity(low: float, high: float, mean: float) -> float:
+    """Stick-slip severity of a bit speed between ``low`` and ``high`` about ``mean`` (rad/s):
+    ``(high - low) / (2 mean)``, the contract's definition; infinite when the mean is 0."""
+    return (high - low) / (2.0 * mean) if mean != 0.0 else math.inf
+
 
 # Columns of the ring buffer.
 _BIT_SPEED, _TOP_SPEED, _ROP, _WOB, _TOP_TORQUE = range(5)
@@ -92,9 +99,7 @@ class SlidingMetrics:
         data = self._buf[: self._n] if self._n < self.capacity else self._buf
         times = self._times[: self._n] if self._n < self.capacity else self._times
         w = data[:, _BIT_SPEED]
-        mean_w = float(np.mean(w))
-        spread = float(np.max(w) - np.min(w))
-        severity = spread / (2.0 * mean_w) if mean_w != 0.0 else math.inf
+        figure = severity(float(np.min(w)), float(np.max(w)), float(np.mean(w)))
         stall = float(np.mean(w < STALL_RATIO * data[:, _TOP_SPEED]))
         rop = float(np.mean(data[:, _ROP]))
         wob = float(np.mean(data[:, _WOB]))
@@ -103,7 +108,7 @@ class SlidingMetrics:
         mse = wob / self.area + power / (self.area * rop) if rop > 0.0 else math.inf
         last = float(times[(self._next - 1) % self.capacity])
         first = float(np.min(times))
-        return StickSlipMetrics(last, last - first, severity, stall, rop, wob, torque, mse)
+        return StickSlipMetrics(last, last - first, figure, stall, rop, wob, torque, mse)
 
 
 class PeriodicMetrics:

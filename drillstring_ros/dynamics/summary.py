@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from drillstring_ros.dynamics.metrics import severity
 from drillstring_ros.dynamics.state import STALL_RATIO
 from drillstring_ros.stream import Sample
 
@@ -65,8 +66,10 @@ class RunSummary:
             'mean_bit_speed': mean_bit_speed,
             'bit_speed_min': self._bit_speed_min if self.n else math.nan,
             'bit_speed_max': self._bit_speed_max if self.n else math.nan,
-            'stick_slip_severity': (self._bit_speed_max - self._bit_speed_min) / mean_bit_speed
-            if self.n and mean_bit_speed != 0.0
+            'stick_slip_severity': severity(
+                self._bit_speed_min, self._bit_speed_max, mean_bit_speed
+            )
+            if self.n
             else math.nan,
             'stall_fraction': self._stalled / n,
             'off_bottom_fraction': self._off_bottom / n,

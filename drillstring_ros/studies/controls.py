@@ -12,7 +12,7 @@ from drillstring_ros.config import Config
 from drillstring_ros.dynamics.metrics import SlidingMetrics
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.dynamics.softtorque import SoftTorque
-from drillstring_ros.stream import Sample
+from drillstring_ros.stream import Metrics, Sample
 
 
 def run_with_law(
@@ -72,13 +72,62 @@ def format_figures(name: str, f: dict) -> str:
     )
 
 
-def plot_bit_speed(runs: dict[str, Sequence[Sample]], path: str, top_of: str | None = None):
-    """PNG of the bit speed of each run (and the top speed of run ``top_of``)."""
+def _pyplot():
     import matplotlib
 
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def plot_points(runs: dict[str, dict[str, Sequence[Sample]]], path: str) -> None:
+    """PNG, one panel per point: the bit speed of each of its runs and the top speed of its
+    run ``softtorque``."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(runs), 1, figsize=(9, 2.8 * len(runs)), squeeze=False)
+    for ax, (point, by_law) in zip(axes[:, 0], runs.items(), strict=True):
+        for law, samples in by_law.items():
+            t = [s.time for s in samples]
+            ax.plot(t, [s.bit_speed for s in samples], lw=0.9, label=f'bit speed, {law}')
+            if law == 'softtorque':
+                ax.plot(t, [s.top_speed for s in samples], lw=0.6, label=f'top speed, {law}')
+        ax.set_title(point, fontsize=10)
+        ax.set_ylabel('rad/s')
+        ax.legend(loc='upper right', fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel('simulated time (s)')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_wob_step(samples: Sequence[Sample], metrics: Sequence[Metrics], path: str) -> None:
+    """PNG of a WOB step: WOB and ROP of the samples and the window means of the metrics."""
+    plt = _pyplot()
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    t = [s.time for s in samples]
+    tm = [m.stamp for m in metrics]
+    top.plot(t, [s.wob / 1e3 for s in samples], lw=0.6, label='WOB')
+    top.plot(tm, [m.values['mean_wob'] / 1e3 for m in metrics], 'o-', ms=3, label='metrics mean')
+    top.set_ylabel('kN')
+    bottom.plot(t, [3600 * s.rop for s in samples], lw=0.6, label='ROP')
+    bottom.plot(
+        tm, [3600 * m.values['mean_rop'] for m in metrics], 'o-', ms=3, label='metrics mean'
+    )
+    bottom.set_ylabel('m/h')
+    bottom.set_xlabel('simulated time (s)')
+    for ax in (top, bottom):
+        ax.legend(loc='lower right', fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_bit_speed(runs: dict[str, Sequence[Sample]], path: str, top_of: str | None = None):
+    """PNG of the bit speed of each run (and the top speed of run ``top_of``)."""
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 4))
     for name, samples in runs.items():
         t = [s.time for s in samples]

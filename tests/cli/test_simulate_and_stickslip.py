@@ -36,7 +36,7 @@ def test_simulate_json_summary(tmp_path):
     assert summary['mean_rop'] == pytest.approx(rop, rel=1e-3)
     assert summary['mean_wob'] == pytest.approx(100e3, rel=1e-4)
     assert summary['bit_speed_min'] <= 5.215 <= summary['bit_speed_max']
-    assert summary['stick_slip_severity'] < 0.01
+    assert summary['stick_slip_severity'] < 0.005
     assert summary['samples'] == 500
     assert summary['real_time_factor'] > 0
     assert summary['depth'] == pytest.approx(10 * rop, rel=2e-2)

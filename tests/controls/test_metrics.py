@@ -123,7 +123,8 @@ def test_window_over_a_whole_run_agrees_with_the_run_summary(cfg):
         summary.add(s)
         metrics.add(s)
     r, ref = metrics.result(), summary.result()
-    assert 2 * r.severity == pytest.approx(ref['stick_slip_severity'], rel=1e-12)
+    # one definition, (max - min) / (2 mean); the means are summed in different orders
+    assert r.severity == pytest.approx(ref['stick_slip_severity'], rel=1e-12)
     assert r.stall_fraction == ref['stall_fraction']
     assert r.mean_rop == pytest.approx(ref['mean_rop'], rel=1e-12)
     assert r.mean_wob == pytest.approx(ref['mean_wob'], rel=1e-12)

@@ -31,7 +31,7 @@ PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/drillstrin
 		-not -path '*/__pycache__/*' 2>/dev/null)
 
 TARGETS := help setup sim test test-noble test-msgs lint format bench soak loadtest recordings stickslip \
-	convergence validation clean
+	controls convergence validation clean
 
 .PHONY: $(TARGETS) check
 
@@ -49,6 +49,7 @@ help:
 	@echo '  loadtest    setup, then the node under real clients in other processes (LOAD_RUNS=3)'
 	@echo '  recordings  regenerate the sample recordings in recordings/ (MCAP + RRD)'
 	@echo '  stickslip   regenerate the stick-slip map in docs/stickslip/'
+	@echo '  controls    sim + softtorque / driller as processes: the closed-loop figures of docs/controls.md'
 	@echo '  convergence print the time-step convergence study of docs/dynamics.md'
 	@echo '  validation  rerun the paper'"'"'s figures 2-5 into docs/validation.md (about 10 min on 2 cores)'
 	@echo '  clean       remove .venv and build products'
@@ -187,6 +188,11 @@ recordings: setup
 
 stickslip: setup
 	$(ROS_ENV) '$(VENV)/bin/drillstring' stickslip --out docs/stickslip
+
+# The closed-loop table and WOB step of docs/controls.md (about 10 min at real time).
+controls: setup
+	$(ROS_ENV) '$(VPY)' scripts/controls_ros.py --plot docs/controls/softtorque_ros_pi.png
+	$(ROS_ENV) '$(VPY)' scripts/controls_ros.py --mode wob-step --plot docs/controls/wob_step_ros.png
 
 convergence: setup
 	$(ROS_ENV) '$(VPY)' scripts/dt_convergence.py

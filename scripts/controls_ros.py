@@ -124,6 +124,18 @@ def recorded(path: Path) -> tuple[list, list, float]:
     return samples, events, source.info.publish_rate
 
 
+def clipped(speeds: list[float], cfg) -> str:
+    """How many commands (rad/s) there are, and the share at 0 and at max_top_speed."""
+    if not speeds:
+        return 'no commands'
+    a = np.array(speeds)
+    return (
+        f'{a.size} commands, {100 * np.mean(a <= 0.0):.1f} % at 0 and '
+        f'{100 * np.mean(a >= cfg.operation.max_top_speed):.1f} % at '
+        f'{cfg.operation.max_top_speed:g} rad/s'
+    )
+
+
 def softtorque_mode(args, env) -> None:
     out = Path(args.out)
     runs, rows = {}, []
@@ -148,16 +160,16 @@ def softtorque_mode(args, env) -> None:
                 )
             mcap = run_sim(f'{point}-{law}', config, args.duration, args, env, controller)
             samples, events, rate = recorded(mcap)
-            n_cmd = sum(isinstance(e, Command) and e.accepted for e in events)
+            speeds = [e.speed for e in events if isinstance(e, Command) and e.accepted]
             f = stick_slip_figures(cfg, samples, rate, args.transient)
             runs[point][law] = samples
-            rows.append((point, law, f, n_cmd, len(samples)))
-            print(f'  {point:9s} {format_figures(law, f)}; {n_cmd} commands', flush=True)
+            rows.append((point, law, f))
+            print(f'  {point:9s} {format_figures(law, f)}; {clipped(speeds, cfg)}', flush=True)
     print(
         '\n| point | law | bit speed (rad/s) | severity | stalled | mean ROP | top speed (rad/s) |'
     )
     print('|---|---|---|---|---|---|---|')
-    for point, law, f, _, _ in rows:
+    for point, law, f in rows:
         print(
             f'| {point} | {law} | {f["bit_min"]:.3f} .. {f["bit_max"]:.3f} | '
             f'{f["severity"]:.3f} | {100 * f["stall_fraction"]:.1f} % | '

@@ -7,7 +7,11 @@ start-up transient; optionally a plot of the bit speed (docs/controls.md).
 
 ``--drive`` picks the top drive (``kinematic``: the paper's; ``pi``: the rotor with its speed
 loop); ``--wob`` and ``--top-speed`` set the initial WOB (N) and the top speed (rad/s) of a
-point of the stick-slip map (the paper case when absent).
+point of the stick-slip map (the paper case when absent). To see what limits the law:
+``--max-top-speed`` (rad/s, operation.max_top_speed: the upper clip of the command) and
+``--gain`` (the correction ``gain HP(T) / Z``; 1 = the law, a wave absorbed at the top);
+``--delay`` (control periods between a state and the command that answers it, as on the ROS
+graph).
 """
 
 from __future__ import annotations
@@ -37,24 +41,31 @@ def main() -> None:
     parser.add_argument('--drive', choices=('kinematic', 'pi'), default='kinematic')
     parser.add_argument('--wob', type=float, help='N, initial WOB (operation.initial_wob)')
     parser.add_argument('--top-speed', type=float, help='rad/s, operation.top_speed')
+    parser.add_argument('--max-top-speed', type=float, help='rad/s, operation.max_top_speed')
+    parser.add_argument('--gain', type=float, default=1.0, help='of the correction HP(T) / Z')
+    parser.add_argument('--delay', type=int, default=0, help='control periods of the command')
     args = parser.parse_args()
     operation = {}
+    if args.max_top_speed is not None:
+        operation['max_top_speed'] = args.max_top_speed
     if args.wob is not None:
         operation['initial_wob'] = args.wob
     if args.top_speed is not None:
         operation['top_speed'] = args.top_speed
     cfg = replace(load_config(), top_drive={'model': args.drive}, operation=operation)
     law = SoftTorque.from_config(cfg)
+    law.impedance /= args.gain
     print(
         f'Z = {impedance(cfg):.1f} N m s/rad, first torsional mode '
         f'{first_frequency(cfg) / (2 * math.pi):.4f} Hz, high-pass corner '
         f'{law.corner / (2 * math.pi):.4f} Hz, control period {1e3 / RATE:.0f} ms, '
         f'{args.drive} drive, WOB {cfg.operation.initial_wob / 1e3:g} kN, top speed '
-        f'{cfg.operation.top_speed:g} rad/s'
+        f'{cfg.operation.top_speed:g} rad/s, command within [0, {law.max_speed:g}] rad/s, gain '
+        f'{args.gain:g}, delay {args.delay} control periods'
     )
     runs = {
         'plain setpoint': run_with_law(cfg, args.duration, RATE, None),
-        'softtorque': run_with_law(cfg, args.duration, RATE, law),
+        'softtorque': run_with_law(cfg, args.duration, RATE, law, args.delay),
     }
     print(f'after t = {args.transient:g} s of {args.duration:g} s:')
     for name, samples in runs.items():

@@ -4,6 +4,7 @@ through the Python API, stick-slip figures of a run, and the bit-speed plot of d
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Sequence
 
 import numpy as np
@@ -16,24 +17,28 @@ from drillstring_ros.stream import Metrics, Sample
 
 
 def run_with_law(
-    config: Config, duration: float, rate: float, law: SoftTorque | None
+    config: Config, duration: float, rate: float, law: SoftTorque | None, delay: int = 0
 ) -> list[Sample]:
     """``duration`` s of the simulator in control periods of 1 / ``rate`` s, the setpoint from
     ``law`` and the string torque at the top (the nominal top speed when ``law`` is None).
 
     The law gets the sample's top torque and speed (:meth:`SoftTorque.state_command`: with the
-    PI drive, the motor torque less the rotor's inertia torque over the last period).
+    PI drive, the motor torque less the rotor's inertia torque over the last period). Its
+    command is applied ``delay`` control periods later (0: in the next period, as a
+    controller in the loop without delay; the nominal speed until then).
     """
     sim = Simulator(config)
     nominal = config.operation.top_speed
     s = sim.sample()
+    pending = deque([nominal] * delay)
     out = []
     for k in range(1, int(round(duration * rate)) + 1):
-        setpoint = (
+        pending.append(
             nominal
             if law is None
             else law.state_command(nominal, s.top_torque, s.top_speed, 1.0 / rate)
         )
+        setpoint = pending.popleft()
         s = sim.step(k / rate, setpoint)
         out.append(s)
     return out

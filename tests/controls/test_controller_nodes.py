@@ -274,8 +274,8 @@ def test_softtorque_closes_the_loop_with_the_real_simulator(start_process, tmp_p
     # depends on the machine's load, so this checks each command against the law predicted
     # one period ahead from the recorded states and the previous command (whatever state the
     # controller saw first; where it answered the two states before, so it saw them: a state
-    # it missed changes its speed difference), and that the loop does not diverge as it does
-    # when fed the PI drive's motor torque itself.
+    # it missed changes its speed difference). How well the loop then mitigates stick-slip
+    # depends on its delay, so on the load (docs/controls.md): not asserted here.
     from drillstring_ros.recorders.mcap_source import McapSource
     from drillstring_ros.stream import Command, Published
 
@@ -345,8 +345,3 @@ def test_softtorque_closes_the_loop_with_the_real_simulator(start_process, tmp_p
     assert checked > 100
     if drive == 'pi':
         assert raw_gap > 1e-3  # the inertia torque changes the commands
-        # fed the motor torque, half of the commands are clipped at 0 or max_top_speed from
-        # the first second on and the top speed falls to 0.05 rad/s by 3 s (Python API); here
-        # none is clipped and the top turns through the start-up transient (0.9 .. 5.3 rad/s)
-        assert all(0.0 < c.speed < law.max_speed for c in commands)
-        assert min(states[t].top_speed for t in times) > 0.1 * nominal

@@ -1,7 +1,8 @@
 """The drillstring_sim node with its parameters file and the recording arguments.
 
 `ros2 launch drillstring_ros sim.launch.py mcap_path:=run.mcap rerun:=save rrd_path:=run.rrd`
-Launch arguments given here win over the same parameters in params_file.
+Launch arguments given here win over the same parameters in params_file; config_file is the
+simulator's configuration file (the controller of sim_with_controller.launch.py reads it too).
 """
 
 from ament_index_python.packages import get_package_share_directory
@@ -15,7 +16,8 @@ PACKAGE = 'drillstring_ros'
 SHARE = get_package_share_directory(PACKAGE)
 
 # Launch argument -> (default, type of the node parameter of the same name, description).
-RECORDING_ARGUMENTS = {
+NODE_ARGUMENTS = {
+    'config_file': ('', str, "simulator configuration file, '' = the package defaults"),
     'mcap_path': ('', str, "MCAP file the node records, '' = none"),
     'rerun': ('off', str, 'rerun recording: off | save | spawn | connect'),
     'rrd_path': ('', str, "rerun file for rerun:=save, '' = none"),
@@ -35,7 +37,7 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('namespace', default_value='', description='namespace of the rig'),
     ]
     overrides = {}
-    for name, (default, value_type, description) in RECORDING_ARGUMENTS.items():
+    for name, (default, value_type, description) in NODE_ARGUMENTS.items():
         arguments.append(
             DeclareLaunchArgument(name, default_value=default, description=description)
         )

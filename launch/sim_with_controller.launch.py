@@ -1,7 +1,8 @@
 """sim.launch.py plus the softtorque controller on the top-drive command topic, on sim time.
 
 `ros2 launch drillstring_ros sim_with_controller.launch.py controller:=false` starts the sim only;
-every argument of sim.launch.py is accepted too.
+every argument of sim.launch.py is accepted too. The controller reads the sim's config_file, so
+both nodes share one drive model (`top_drive.model: pi` needs the string torque T_m - J dw/dt).
 """
 
 from ament_index_python.packages import get_package_share_directory
@@ -25,7 +26,8 @@ def generate_launch_description() -> LaunchDescription:
         name='softtorque',
         namespace=LaunchConfiguration('namespace'),
         condition=IfCondition(LaunchConfiguration('controller')),
-        parameters=[{'use_sim_time': True}],  # the sim's /clock: also right at any pace
+        # the sim's /clock (right at any pace) and the sim's configuration file
+        parameters=[{'use_sim_time': True, 'config': LaunchConfiguration('config_file')}],
         output='screen',
         emulate_tty=True,
     )

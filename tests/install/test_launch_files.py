@@ -16,7 +16,7 @@ LAUNCH_FILES = ('sim.launch.py', 'sim_with_controller.launch.py')
 PARAMS = yaml.safe_load((REPO / 'drillstring_ros' / 'params' / 'sim.yaml').read_text())
 (SIM_NODE,) = PARAMS
 SIM_PARAMETERS = PARAMS[SIM_NODE]['ros__parameters']
-RECORDING = {'mcap_path', 'rerun', 'rrd_path', 'real_time_factor', 'duration'}
+NODE_ARGUMENTS = {'config_file', 'mcap_path', 'rerun', 'rrd_path', 'real_time_factor', 'duration'}
 CONTROLLER = 'softtorque'
 
 
@@ -40,10 +40,10 @@ def keyword(call: ast.Call, name: str) -> object:
     return ast.literal_eval(value)
 
 
-def recording_arguments(module: ast.Module) -> dict[str, tuple[str, str]]:
-    """RECORDING_ARGUMENTS of sim.launch.py: name -> (default, name of the value type)."""
+def node_arguments(module: ast.Module) -> dict[str, tuple[str, str]]:
+    """NODE_ARGUMENTS of sim.launch.py: name -> (default, name of the value type)."""
     for node in module.body:
-        if isinstance(node, ast.Assign) and node.targets[0].id == 'RECORDING_ARGUMENTS':
+        if isinstance(node, ast.Assign) and node.targets[0].id == 'NODE_ARGUMENTS':
             return {
                 ast.literal_eval(k): (ast.literal_eval(v.elts[0]), v.elts[1].id)
                 for k, v in zip(node.value.keys, node.value.values, strict=True)
@@ -67,7 +67,7 @@ def declared(name: str) -> set[str]:
         for c in calls(module, 'DeclareLaunchArgument')
         if isinstance(c.args[0], ast.Constant)
     }
-    names |= set(recording_arguments(module))
+    names |= set(node_arguments(module))
     for other in included(module):
         names |= declared(other)
     return names
@@ -103,9 +103,9 @@ def test_included_launch_files_exist(name: str) -> None:
         assert (LAUNCH / other).is_file(), other
 
 
-def test_the_sim_node_gets_the_recording_parameters_with_the_table_defaults_and_types() -> None:
-    arguments = recording_arguments(tree('sim.launch.py'))
-    assert set(arguments) == RECORDING
+def test_the_sim_node_gets_its_launch_arguments_with_the_table_defaults_and_types() -> None:
+    arguments = node_arguments(tree('sim.launch.py'))
+    assert set(arguments) == NODE_ARGUMENTS
     for parameter, (default, type_name) in arguments.items():
         value = SIM_PARAMETERS[parameter]
         assert type(value).__name__ == type_name, parameter
@@ -133,7 +133,20 @@ def test_the_controller_can_be_turned_off() -> None:
     condition = next(k.value for k in nodes[CONTROLLER].keywords if k.arg == 'condition')
     (argument,) = calls(condition, 'LaunchConfiguration')
     assert ast.literal_eval(argument.args[0]) == 'controller'
-    assert keyword(nodes[CONTROLLER], 'parameters') == [{'use_sim_time': True}]
+
+
+def test_the_controller_runs_on_sim_time_with_the_sims_configuration_file() -> None:
+    (node,) = calls(tree('sim_with_controller.launch.py'), 'Node')
+    (parameters,) = next(k.value for k in node.keywords if k.arg == 'parameters').elts
+    given = dict(
+        zip((ast.literal_eval(k) for k in parameters.keys), parameters.values, strict=True)
+    )
+    assert set(given) == {'use_sim_time', 'config'}
+    assert ast.literal_eval(given['use_sim_time']) is True
+    (argument,) = calls(given['config'], 'LaunchConfiguration')
+    assert ast.literal_eval(argument.args[0]) == 'config_file'
+    source = ast.parse((REPO / 'drillstring_ros' / 'ros' / 'softtorque.py').read_text())
+    assert 'config' in {ast.literal_eval(c.args[0]) for c in calls(source, 'declare_parameter')}
 
 
 @pytest.mark.parametrize('name', LAUNCH_FILES)

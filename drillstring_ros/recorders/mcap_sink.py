@@ -43,11 +43,6 @@ from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample
 # RMW_DURATION_INFINITE as rosbag2 Jazzy writes it.
 INFINITE = {'sec': 9223372036, 'nsec': 854775807}
 METADATA_NAME = 'drillstring'
-# The messages of every sample, CDR-encoded without the generic encoder.
-_BIT = cdr.Stamped(sc.FRAME_BIT, 'ddddd?')
-_TOP_DRIVE = cdr.Stamped(sc.FRAME_TOP_DRIVE, 'ddd')
-_SETPOINT = cdr.Stamped(sc.FRAME_TOP_DRIVE, 'd')
-_LATERAL = cdr.Lateral(sc.FRAME_STRING)
 
 
 def qos_yaml(topic: sc.Topic) -> str:
@@ -120,6 +115,7 @@ class McapSink(GuardedSink):
         self._last_flush = 0.0
         self._setpoint: float | None = None
         self._info: RunInfo | None = None
+        self._markers: cdr.Markers | None = None
 
     @property
     def counts(self) -> dict[str, int]:
@@ -139,6 +135,7 @@ class McapSink(GuardedSink):
     @opening
     def _start(self, info: RunInfo) -> None:
         self._info = info
+        self._markers = cdr.Markers(info.node_x, info.borehole_radius)
         self.output.truncate()
         self._file = os.fdopen(os.dup(self.output.fd), 'wb')  # closed in close()
         self._writer = ChunkWriter(self._file, self.chunk_size, 'zstd')
@@ -165,45 +162,16 @@ class McapSink(GuardedSink):
     def write(self, sample: Sample, lateral: bool) -> None:
         """Record one published sample: bit and top-drive state (+ lateral, clock, setpoint)."""
         ns = self._ns(sample.time)
-        self._put(
-            sc.BIT_STATE,
-            ns,
-            _BIT.encode(
-                ns,
-                sample.bit_speed,
-                sample.rop,
-                sample.wob,
-                sample.torque,
-                sample.depth,
-                bool(sample.on_bottom),
-            ),
-        )
-        self._put(
-            sc.TOP_DRIVE_STATE,
-            ns,
-            _TOP_DRIVE.encode(ns, sample.top_speed, sample.top_torque, sample.hook_load),
-        )
+        self._put(sc.BIT_STATE, ns, cdr.bit_state(ns, sample))
+        self._put(sc.TOP_DRIVE_STATE, ns, cdr.top_drive_state(ns, sample))
         if lateral:
-            data = _LATERAL.encode(
-                ns,
-                self._info.node_x,
-                sample.lateral_y,
-                sample.lateral_z,
-                sample.radial,
-                sample.contact,
-            )
-            self._put(sc.LATERAL, ns, data)
+            self._put(sc.LATERAL, ns, cdr.lateral(ns, self._info.node_x, sample))
             if sc.SHAPE.name in self._channels:
-                shapes = views.string_shapes(
-                    self._info.node_x,
-                    sample.lateral_y,
-                    sample.lateral_z,
-                    self._info.borehole_radius,
-                )
-                self._encode(sc.SHAPE, ns, views.marker_array(ros_time(ns), shapes))
+                shape = self._markers.encode(ns, sample.lateral_y, sample.lateral_z)
+                self._put(sc.SHAPE, ns, shape)
         if self._setpoint != sample.top_setpoint:
             self._setpoint = float(sample.top_setpoint)
-            self._put(sc.SETPOINT, ns, _SETPOINT.encode(ns, self._setpoint))
+            self._put(sc.SETPOINT, ns, cdr.SETPOINT.encode(ns, self._setpoint))
         if self.clock:
             self._put(sc.CLOCK, ns, cdr.clock(ns))
 

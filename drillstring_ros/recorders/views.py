@@ -1,6 +1,7 @@
 """The standard views of the rig as values, without ROS: the static frames of /tf_static and
-the string's shape on drillstring/shape, and both as messages in mapping form (for the MCAP
-encoder). The node builds its messages from the same values.
+the string's shape on drillstring/shape, and the frames as a message in mapping form (for the
+MCAP encoder; the shape's CDR is :class:`drillstring_ros.recorders.cdr.Markers`). The node
+builds its messages from the same values.
 
 Frames: ``rig`` is z up with its origin at the top of the string; ``drillstring`` (x down
 along the string, the frame of the lateral profile) is ``rig`` turned +90 degrees about y;
@@ -106,28 +107,5 @@ def tf_message(stamp: dict, frames: list[Frame]) -> dict:
                 },
             }
             for f in frames
-        ]
-    }
-
-
-def marker_array(stamp: dict, shapes: list[Shape]) -> dict:
-    """visualization_msgs/MarkerArray of ``shapes`` stamped ``stamp`` (builtin_interfaces/Time)."""
-    return {
-        'markers': [
-            {
-                'header': {'stamp': stamp, 'frame_id': schemas.FRAME_STRING},
-                'ns': s.ns,
-                'id': 0,
-                'type': s.type,
-                'action': 0,
-                'pose': {
-                    'position': {'x': s.position_x, 'y': 0.0, 'z': 0.0},
-                    'orientation': _quaternion(s.orientation),
-                },
-                'scale': dict(zip('xyz', s.scale, strict=True)),
-                'color': dict(zip('rgba', s.color, strict=True)),
-                'points': [{'x': x, 'y': y, 'z': z} for x, y, z in s.points.tolist()],
-            }
-            for s in shapes
         ]
     }

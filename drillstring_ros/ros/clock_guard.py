@@ -49,8 +49,8 @@ class ClockGuard:
                 self._node.destroy_publisher(self._publisher)
                 self._publisher = None
 
-    def publish(self, msg: Clock) -> None:
-        """Publish ``msg`` while the clock is on (any thread)."""
+    def publish(self, msg: Clock | bytes) -> None:
+        """Publish ``msg`` (or its CDR) while the clock is on (any thread)."""
         with self._lock:
             if self._publisher is not None:
                 self._publisher.publish(msg)

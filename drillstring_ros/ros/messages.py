@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import array
-
 import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -17,10 +15,9 @@ from drillstring_msgs.msg import (
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rosgraph_msgs.msg import Clock
 
 from drillstring_ros.dynamics.metrics import StickSlipMetrics as Figures
-from drillstring_ros.recorders import schemas
+from drillstring_ros.recorders import cdr, schemas
 from drillstring_ros.ros.clock_guard import ClockGuard
 from drillstring_ros.ros.diagnostics import Status
 from drillstring_ros.stream import Sample
@@ -39,11 +36,6 @@ def reliable(depth: int) -> QoSProfile:
     )
 
 
-def doubles(values: np.ndarray) -> array.array:
-    """A float64[] message field from an array: array.array skips the per-element checks."""
-    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
-
-
 def stamp(t: float, origin: int = 0) -> Time:
     """A builtin_interfaces/Time for ``t`` seconds after ``origin`` (ns)."""
     sec, nanosec = divmod(origin + round(t * 1e9), 1_000_000_000)
@@ -51,8 +43,7 @@ def stamp(t: float, origin: int = 0) -> Time:
 
 
 class Publishers:
-    """The node's telemetry publishers; messages are reused between samples (less garbage).
-    Stamps are simulation time after ``origin`` (ns)."""
+    """The node's telemetry publishers. Stamps are simulation time after ``origin`` (ns)."""
 
     def __init__(self, node: Node, origin: int = 0) -> None:
         qos = reliable(DEPTH)
@@ -69,11 +60,6 @@ class Publishers:
         )
         self._name = node.get_fully_qualified_name()
         self._clock_topic = node.resolve_topic_name(schemas.CLOCK.node_name)
-        self._bit = BitState()
-        self._bit.header.frame_id = schemas.FRAME_BIT
-        self._top = TopDriveState()
-        self._top.header.frame_id = schemas.FRAME_TOP_DRIVE
-        self._clock = Clock()
         self._setpoint: float | None = None
 
     def topic_names(self) -> dict[str, str]:
@@ -88,38 +74,22 @@ class Publishers:
         names = {topic.name: publisher.topic_name for topic, publisher in topics}
         return names | {schemas.CLOCK.name: self._clock_topic}
 
-    def sample(self, sample: Sample, lateral: bool, node_positions: np.ndarray) -> None:
+    def sample(self, sample: Sample, lateral: bool, node_positions: np.ndarray) -> int:
         """bit/state, top_drive/state, /clock (when on), top_drive/setpoint when the
         setpoint changed and, with ``lateral``, the profile at ``node_positions`` (m from the
-        top)."""
-        header_stamp = stamp(sample.time, self.origin)
-        bit, top, clock = self._bit, self._top, self._clock
-        bit.header.stamp = top.header.stamp = clock.clock = header_stamp
-        bit.speed, bit.rop, bit.wob = sample.bit_speed, sample.rop, sample.wob
-        bit.torque, bit.depth, bit.on_bottom = sample.torque, sample.depth, sample.on_bottom
-        top.speed, top.torque, top.hook_load = (
-            sample.top_speed,
-            sample.top_torque,
-            sample.hook_load,
-        )
-        self.clock.publish(clock)
-        self.bit.publish(bit)
-        self.top.publish(top)
+        top); returns their stamp (ns). The messages go out as CDR (:mod:`~drillstring_ros.
+        recorders.cdr`, the bytes the MCAP recorder writes): rclpy converts no field."""
+        ns = self.origin + round(sample.time * 1e9)
+        if self.clock.on:
+            self.clock.publish(cdr.clock(ns))
+        self.bit.publish(cdr.bit_state(ns, sample))
+        self.top.publish(cdr.top_drive_state(ns, sample))
         if self._setpoint != sample.top_setpoint:
             self._setpoint = float(sample.top_setpoint)
-            accepted = TopDriveCommand(speed=self._setpoint)
-            accepted.header.stamp, accepted.header.frame_id = header_stamp, schemas.FRAME_TOP_DRIVE
-            self.setpoint.publish(accepted)
+            self.setpoint.publish(cdr.SETPOINT.encode(ns, self._setpoint))
         if lateral:
-            msg = LateralDisplacement(
-                x=doubles(node_positions),
-                y=doubles(sample.lateral_y),
-                z=doubles(sample.lateral_z),
-                radial=doubles(sample.radial),
-                contact=sample.contact.tolist(),
-            )
-            msg.header.stamp, msg.header.frame_id = header_stamp, schemas.FRAME_STRING
-            self.lateral.publish(msg)
+            self.lateral.publish(cdr.lateral(ns, node_positions, sample))
+        return ns
 
     def report(self, t: float, statuses: list[Status]) -> None:
         """One /diagnostics message stamped with simulation time ``t`` (s)."""

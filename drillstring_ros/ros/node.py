@@ -160,11 +160,10 @@ class SimNode(Node):
 
     def _publish(self, sample: Sample, lateral: bool) -> None:
         sim = self._loop.sim
-        self._out.sample(sample, lateral, sim.node_positions)
+        ns = self._out.sample(sample, lateral, sim.node_positions)
         if lateral:
             radius = sim.config.geometry.borehole_diameter / 2.0
-            at = stamp(sample.time, self._out.origin)
-            self._views.lateral(at, sample, sim.node_positions, radius)
+            self._views.lateral(ns, sample, sim.node_positions, radius)
 
     def _on_change(self, values: dict[str, Any]) -> None:
         if 'publish_clock' in values:

@@ -9,14 +9,13 @@ without it the node says so once in its log and publishes no transform.
 from __future__ import annotations
 
 import numpy as np
-from geometry_msgs.msg import Point, TransformStamped
+from geometry_msgs.msg import TransformStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import ColorRGBA
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import MarkerArray
 
-from drillstring_ros.recorders import schemas
-from drillstring_ros.recorders.views import Frame, Shape, static_frames, string_shapes
+from drillstring_ros.recorders import cdr, schemas
+from drillstring_ros.recorders.views import Frame, static_frames
 from drillstring_ros.stream import Sample
 
 MARKERS = schemas.SHAPE.node_name
@@ -38,28 +37,6 @@ def static_transforms(stamp, length: float) -> list[TransformStamped]:
     return [transform(stamp, frame) for frame in static_frames(length)]
 
 
-def marker(stamp, shape: Shape) -> Marker:
-    """visualization_msgs/Marker of ``shape`` at ``stamp`` in the ``drillstring`` frame."""
-    m = Marker(ns=shape.ns, id=0, type=shape.type, action=Marker.ADD)
-    m.header.stamp, m.header.frame_id = stamp, schemas.FRAME_STRING
-    m.pose.position.x = shape.position_x
-    q = m.pose.orientation
-    q.x, q.y, q.z, q.w = shape.orientation
-    m.scale.x, m.scale.y, m.scale.z = shape.scale
-    m.color = ColorRGBA(r=shape.color[0], g=shape.color[1], b=shape.color[2], a=shape.color[3])
-    m.points = [Point(x=x, y=y, z=z) for x, y, z in shape.points.tolist()]
-    return m
-
-
-def string_markers(
-    stamp, sample: Sample, node_x: np.ndarray, borehole_radius: float
-) -> MarkerArray:
-    """The string (line strip through its nodes, m, true scale) and the borehole (a cylinder of
-    ``borehole_radius`` m around x) in the ``drillstring`` frame."""
-    shapes = string_shapes(node_x, sample.lateral_y, sample.lateral_z, borehole_radius)
-    return MarkerArray(markers=[marker(stamp, shape) for shape in shapes])
-
-
 class Views:
     """The /tf_static and marker publishers of a node; ``length`` (m) places the bit."""
 
@@ -71,6 +48,8 @@ class Views:
             history=HistoryPolicy.KEEP_LAST,
         )
         self.markers = node.create_publisher(MarkerArray, MARKERS, qos)
+        self._markers: cdr.Markers | None = None
+        self._geometry: tuple[np.ndarray, float] | None = None
         self.tf = None
         try:
             from tf2_msgs.msg import TFMessage
@@ -95,6 +74,13 @@ class Views:
         """Canonical names of the views without a publisher (no tf2_msgs: /tf_static)."""
         return () if self.tf is not None else (schemas.TF_STATIC.name,)
 
-    def lateral(self, stamp, sample: Sample, node_x: np.ndarray, borehole_radius: float) -> None:
-        """The string's shape at a lateral sample (nodes at ``node_x``, m from the top)."""
-        self.markers.publish(string_markers(stamp, sample, node_x, borehole_radius))
+    def lateral(self, ns: int, sample: Sample, node_x: np.ndarray, borehole_radius: float) -> None:
+        """The string's shape at a lateral sample stamped ``ns`` (nodes at ``node_x``, m from
+        the top), as the CDR of :class:`~drillstring_ros.recorders.cdr.Markers` (the messages
+        of :func:`~drillstring_ros.recorders.views.string_shapes`; a new template when the string
+        or the borehole changed)."""
+        kept = self._geometry
+        if kept is None or kept[0] is not node_x or kept[1] != borehole_radius:
+            self._markers = cdr.Markers(node_x, borehole_radius)
+            self._geometry = (node_x, borehole_radius)
+        self.markers.publish(self._markers.encode(ns, sample.lateral_y, sample.lateral_z))

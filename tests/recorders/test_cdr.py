@@ -10,7 +10,7 @@ pytest.importorskip('mcap_ros2')
 import synthetic as syn  # noqa: E402
 from mcap_ros2._dynamic import serialize_dynamic  # noqa: E402
 
-from drillstring_ros.recorders import cdr  # noqa: E402
+from drillstring_ros.recorders import cdr, views  # noqa: E402
 from drillstring_ros.recorders import schemas as sc  # noqa: E402
 from drillstring_ros.stream import Published  # noqa: E402
 
@@ -79,3 +79,40 @@ def test_lateral_equals_the_generic_encoder_for_any_length(frame):
             }
         )
         assert fast.encode(123_456_789_012, x, y, z, radial, contact) == expected
+
+
+def marker_array(stamp: dict, shapes: list[views.Shape]) -> dict:
+    """visualization_msgs/MarkerArray of ``shapes`` in mapping form, the other fields default."""
+    return {
+        'markers': [
+            {
+                'header': {'stamp': stamp, 'frame_id': sc.FRAME_STRING},
+                'ns': s.ns,
+                'id': 0,
+                'type': s.type,
+                'action': 0,
+                'pose': {
+                    'position': {'x': s.position_x, 'y': 0.0, 'z': 0.0},
+                    'orientation': dict(zip('xyzw', s.orientation, strict=True)),
+                },
+                'scale': dict(zip('xyz', s.scale, strict=True)),
+                'color': dict(zip('rgba', s.color, strict=True)),
+                'points': [{'x': x, 'y': y, 'z': z} for x, y, z in s.points.tolist()],
+            }
+            for s in shapes
+        ]
+    }
+
+
+@pytest.mark.parametrize('n_nodes', [1, 2, 23])
+def test_markers_equal_the_generic_encoder(n_nodes):
+    """The template of the string's shape, stamped and displaced, for any number of nodes."""
+    encode = generic(sc.SHAPE)
+    rng = np.random.default_rng(n_nodes)
+    x = np.sort(rng.uniform(0.0, 1000.0, n_nodes))
+    fast = cdr.Markers(x, 0.108)
+    for ns in (0, 123_456_789_012, 2_000_000_000 * 10**9 + 999_999_999):
+        y, z = rng.normal(0.0, 0.01, (2, n_nodes))
+        shapes = views.string_shapes(x, y, z, 0.108)
+        expected = encode(marker_array(header(ns, '')['stamp'], shapes))
+        assert fast.encode(ns, y, z) == expected

@@ -522,6 +522,29 @@ def test_close_requested_inside_a_write_runs_after_it(tmp_path):
     assert len(messages) == 7
 
 
+def string_markers(stamp, sample, node_x: np.ndarray, borehole_radius: float):
+    """The string's shape as rclpy message objects (what RViz reads), built field by field from
+    :func:`~drillstring_ros.recorders.views.string_shapes`."""
+    from geometry_msgs.msg import Point
+    from std_msgs.msg import ColorRGBA
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    from drillstring_ros.recorders.views import string_shapes
+
+    markers = []
+    for shape in string_shapes(node_x, sample.lateral_y, sample.lateral_z, borehole_radius):
+        m = Marker(ns=shape.ns, id=0, type=shape.type, action=Marker.ADD)
+        m.header.stamp, m.header.frame_id = stamp, sc.FRAME_STRING
+        m.pose.position.x = shape.position_x
+        q = m.pose.orientation
+        q.x, q.y, q.z, q.w = shape.orientation
+        m.scale.x, m.scale.y, m.scale.z = shape.scale
+        m.color = ColorRGBA(r=shape.color[0], g=shape.color[1], b=shape.color[2], a=shape.color[3])
+        m.points = [Point(x=x, y=y, z=z) for x, y, z in shape.points.tolist()]
+        markers.append(m)
+    return MarkerArray(markers=markers)
+
+
 def test_rclpy_deserializes_every_message(tmp_path):
     """The CDR bytes are what ROS 2 itself reads (rclpy + the built drillstring_msgs)."""
     import importlib
@@ -550,7 +573,7 @@ def test_rclpy_deserializes_every_message(tmp_path):
     # the standard views are the messages the node builds, as a subscriber receives them
     # (through rclpy's serialization: colours are float32 on the wire)
     from drillstring_ros.ros.messages import stamp
-    from drillstring_ros.ros.views import static_transforms, string_markers
+    from drillstring_ros.ros.views import static_transforms
 
     tf2 = pytest.importorskip('tf2_msgs.msg', reason='make test-msgs builds tf2_msgs')
 

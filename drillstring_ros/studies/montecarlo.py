@@ -6,12 +6,12 @@ Each realization is recorded at ``spec.sample_dt`` and reduced where it runs
 (``ensemble.summarize``), so only small summaries travel back. The tasks (mean model first) are
 cut into consecutive batches of ``batch`` realizations, each advanced together in one vectorized
 state (``dynamics.batch``), on local processes (``workers``, forked from one server that has
-imported the simulator stack) or on a Dask cluster (``scheduler='tcp://host:port'``). Each
-process builds its batch (one modal basis) once and redraws the germs with
-``Simulator.reset``. A batch's results depend on the batch size only (through the round-off of
-its matrix-matrix products), never on the number of workers, and they are aggregated in
-realization order. A realization whose simulation fails is recorded as failed; the others of
-its batch go on.
+imported the simulator stack, and given the modal basis computed once by the parent) or on a
+Dask cluster (``scheduler='tcp://host:port'``). Each process builds its batch (on one modal
+basis) once and redraws the germs with ``Simulator.reset``. A batch's results depend on the
+batch size only (through the round-off of its matrix-matrix products), never on the number of
+workers, and they are aggregated in realization order. A realization whose simulation fails
+is recorded as failed; the others of its batch go on.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
-from multiprocessing import get_context
+from multiprocessing import forkserver, get_context
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -33,6 +33,7 @@ from threadpoolctl import threadpool_limits
 from drillstring_ros.config import Config
 from drillstring_ros.dynamics.evolve import control_steps
 from drillstring_ros.dynamics.germ import check_delta
+from drillstring_ros.model.modal import ModalBasis, modal_analysis
 from drillstring_ros.studies.ensemble import (
     Ensemble,
     EnsembleStats,
@@ -85,11 +86,24 @@ def record(batch: Batch, spec: RecordSpec) -> dict[str, np.ndarray]:
 
 
 _WORKER_BATCH: list[Batch] = []  # this process's batch, kept from call to call
+_WORKER_BASIS: list[tuple[Config, ModalBasis]] = []  # (model, its basis) sent by the parent
+
+
+def model_basis(model: Config) -> ModalBasis:
+    """The modal basis of ``model`` (a configuration with delta 0), computed with one BLAS
+    thread as in :func:`run_batch`, so that a basis made anywhere has the same bits."""
+    with threadpool_limits(limits=1):
+        return modal_analysis(model)
+
+
+def _init_worker(model: Config, basis: ModalBasis) -> None:
+    """A local worker process: keep the parent's basis of ``model`` for its batches."""
+    _WORKER_BASIS[:] = [(model, basis)]
 
 
 def _batch_for(tasks: list[Task]) -> Batch:
     """A Batch of at least len(tasks) rows for the tasks' model: this process's last one when
-    it fits, else one built on a single modal basis."""
+    it fits, else one built on a single modal basis (the parent's when it sent one)."""
     from drillstring_ros.dynamics.batch import Batch  # numba: workers only
     from drillstring_ros.dynamics.simulator import Simulator
 
@@ -98,7 +112,8 @@ def _batch_for(tasks: list[Task]) -> Batch:
         batch = _WORKER_BATCH[0]
         if len(batch.sims) >= len(tasks) and with_delta(batch.sims[0].config, 0.0, 0) == model:
             return batch
-    first = Simulator(model)
+    basis = next((b for m, b in _WORKER_BASIS if m == model), None)
+    first = Simulator(model, basis=basis)
     sims = [first] + [Simulator(model, basis=first.basis) for _ in tasks[1:]]
     _WORKER_BATCH[:] = [Batch(sims)]
     return _WORKER_BATCH[0]
@@ -197,14 +212,23 @@ def _on_local_processes(
 ) -> Iterator[tuple[int, Summary]]:
     """(task index, Summary) as the batches finish on ``workers`` processes (1: here).
 
-    The workers fork from a server process that has imported the simulator stack once."""
+    The workers fork from a server process that has imported the simulator stack once, and
+    get the modal basis computed once here (while that server starts) instead of each
+    computing its own."""
     if workers == 1:
         for first, batch in batches:
             yield from enumerate(run_batch(batch), start=first)
         return
     ctx = get_context('forkserver')
     ctx.set_forkserver_preload(['drillstring_ros.dynamics.batch'])
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    forkserver.ensure_running()  # it imports the simulator stack while the basis is computed
+    model = with_delta(batches[0][1][0].config, 0.0, 0)
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=ctx,
+        initializer=_init_worker,
+        initargs=(model, model_basis(model)),
+    )
     try:
         futures = {pool.submit(run_batch, b): i for i, b in batches}
         for fut in as_completed(futures):

@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import importlib
 import sys
+import threading
 from pathlib import Path
 
 from drillstring_ros.config import load_config
@@ -102,6 +104,11 @@ def run(args: argparse.Namespace) -> int:
     The arguments are checked by ``studies.montecarlo.run`` and ``RecordSpec`` (ValueError)."""
     from drillstring_ros.studies import montecarlo, outputs  # the simulator stack only now
 
+    # matplotlib is imported while the workers run, not after them
+    figures = threading.Thread(
+        target=importlib.import_module, args=('drillstring_ros.studies.figures',), daemon=True
+    )
+    figures.start()
     config = load_config(args.config)
     spec = RecordSpec.for_duration(args.duration, args.sample_dt)
     on_result = None
@@ -120,6 +127,7 @@ def run(args: argparse.Namespace) -> int:
         progress=args.progress,
         on_result=on_result,
     )
+    figures.join()
     paths = outputs.write_outputs(result, args.out, outputs.run_record(result, args.config))
     if result.mean_model.failed:
         print(

@@ -77,23 +77,28 @@ def recorders(env: dict[str, str], base: Path) -> None:
     mcap = (f'mcap_path:={base / "free.mcap"}', 'overwrite:=true')
     rerun = ('rerun:=save', f'rrd_path:={base / "free.rrd"}', 'overwrite:=true')
     cases = {'none': (), 'mcap': mcap, 'rerun': rerun, 'both': mcap + rerun}
-    runs: dict[str, list[float]] = {name: [] for name in cases}
+    runs: dict[str, list[tuple[float, float]]] = {name: [] for name in cases}
     for _ in range(ROUNDS):
         for name, params in cases.items():
-            rtf = node_rtf(env, *params)
-            if rtf is not None:
-                runs[name].append(rtf)
+            result = node_rtf(env, *params)
+            if result is not None:
+                runs[name].append(result)
     if not runs['none']:
         return
-    bare = statistics.median(runs['none'])
+    bare = statistics.median(wall for wall, _ in runs['none'])
     print(
-        f'node as fast as possible, {RECORDED_DURATION:g} s simulated, {ROUNDS} alternated runs:'
+        f'node as fast as possible, {RECORDED_DURATION:g} s simulated, {ROUNDS} alternated runs'
+        ' (real-time factor; process CPU s):'
     )
     for name, values in runs.items():
         if values:
-            median = statistics.median(values)
-            each = ' '.join(f'{v:.1f}' for v in values)
-            print(f'  {name:6s} median {median:6.2f}  ratio {median / bare:.3f}  ({each})')
+            median = statistics.median(wall for wall, _ in values)
+            each = ' '.join(f'{wall:.1f}' for wall, _ in values)
+            cpu = statistics.median(cpu for _, cpu in values)
+            print(
+                f'  {name:6s} median {median:6.2f}  ratio {median / bare:.3f}  cpu {cpu:.2f} s'
+                f'  ({each})'
+            )
 
 
 def paced(env: dict[str, str]) -> None:

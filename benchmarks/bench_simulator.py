@@ -17,8 +17,9 @@ import drillstring_ros as ds
 from drillstring_ros.config import replace
 from drillstring_ros.dynamics.batch import Batch
 from drillstring_ros.dynamics.bitrock import solve_on_bottom
-from drillstring_ros.dynamics.forces import modal_forces, nodal_forces
+from drillstring_ros.dynamics.element_forces import nodal_forces
 from drillstring_ros.dynamics.integrator import block_matvec
+from drillstring_ros.dynamics.projection import modal_forces
 
 
 def per_call(fn, repeat: int) -> float:
@@ -32,16 +33,19 @@ def per_call(fn, repeat: int) -> float:
     return best
 
 
-KERNEL_FLOPS_PER_POINT = 190  # counted in forces.nodal_forces (sin and cos as 20 each)
+KERNEL_FLOPS_PER_POINT = 190  # counted in element_forces.nodal_forces (sin and cos as 20 each)
 
 
 def floor_per_step(sim, iterations: float) -> tuple[float, float]:
     """Floating-point work of one step (flop) and its time (s) at this core's dense
     matrix-matrix rate (the floor: every product as fast as a well-blocked gemm)."""
     f = sim.forces
-    phi = sum(b.size for b in f.fam[4:])
+    fam = f.fam
+    phi = fam.phi_axial.size + fam.phi_torsional.size
+    phi += fam.phi_lateral.size + fam.phi_lateral[:, : fam.lateral_z.size].size
     ops = sim._operators(sim.dt)
-    blocks = sum(b.size for b in ops.P_blocks)
+    pb = ops.P_blocks
+    blocks = sum(b.size for b in pb) + (pb[2].size if pb[3].size == 0 else 0)
     products = 2 * (3 * phi + phi + blocks)  # nodal fields (q, v, a), forces back, solve
     kernel = KERNEL_FLOPS_PER_POINT * f.weights.size
     history = 2 * 2 * blocks
@@ -110,10 +114,14 @@ def main() -> None:
         touch = np.zeros(len(f.gap), dtype=np.bool_)
         t_modal = per_call(lambda: modal_forces(q, v, a, *f.args(), touch), 2000)
         fam = f.fam
-        ua = fam[4] @ np.stack([q[fam[0]], v[fam[0]], a[fam[0]]], axis=1)
-        ut = fam[5] @ np.stack([q[fam[1]], v[fam[1]], a[fam[1]]], axis=1)
-        uy = fam[6] @ np.stack([q[fam[2]], v[fam[2]], a[fam[2]]], axis=1)
-        uz = fam[7] @ np.stack([q[fam[3]], v[fam[3]], a[fam[3]]], axis=1)
+
+        def fields(cols, modes):
+            return modes[:, : cols.size] @ np.stack([q[cols], v[cols], a[cols]], axis=1)
+
+        ua = fam.phi_axial @ q[fam.axial]
+        ut = fields(fam.torsional, fam.phi_torsional)
+        uy = fields(fam.lateral_y, fam.phi_lateral)
+        uz = fam.rotation_sign[:, None] * fields(fam.lateral_z, fam.phi_lateral)
         work = f.work
         t_kernel = per_call(
             lambda: nodal_forces(

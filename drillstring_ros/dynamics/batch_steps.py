@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from drillstring_ros.dynamics.bitrock import GermEntries
-from drillstring_ros.dynamics.forces import nodal_forces
+from drillstring_ros.dynamics.projection import block_rows, modal_forces_rows
 from drillstring_ros.dynamics.state import (
     BIT_CONTACT,
     BIT_SPEED_GUESS,
@@ -31,73 +31,6 @@ from drillstring_ros.dynamics.step_parts import (
     begin_step,
     commit_step,
 )
-
-
-@njit(cache=True)
-def block_rows(blocks, idx, x):
-    """Each row of x (R, n) times a block-diagonal matrix (``integrator.family_blocks``)."""
-    out = np.zeros(x.shape)
-    for k in range(len(idx)):
-        ix = idx[k]
-        if ix.size:
-            out[:, ix] = x[:, ix] @ blocks[k].T
-    return out
-
-
-@njit(cache=True)
-def _nodal_fields(cols, phib, q, v, acc):
-    """Nodal fields of one family for every row: (n_nodes, 3 R), row r's displacement,
-    velocity and acceleration in columns 3 r, 3 r + 1, 3 r + 2."""
-    rows = q.shape[0]
-    m = np.empty((cols.size, 3 * rows))
-    for r in range(rows):
-        for k in range(cols.size):
-            m[k, 3 * r] = q[r, cols[k]]
-            m[k, 3 * r + 1] = v[r, cols[k]]
-            m[k, 3 * r + 2] = acc[r, cols[k]]
-    return phib @ m
-
-
-@njit(cache=True)
-def modal_forces_rows(q, v, acc, fam, tab, consts, wts, contact, flags, work, touching):
-    """Reduced nonlinear forces (R, n) of the rows of q, v, acc (``forces.modal_forces`` per
-    row); ``touching`` (R, n_nodes) is overwritten."""
-    ia, it, iy, iz, phia, phit, phiy, phiz = fam
-    rows = q.shape[0]
-    ua = _nodal_fields(ia, phia, q, v, acc)
-    ut = _nodal_fields(it, phit, q, v, acc)
-    uy = _nodal_fields(iy, phiy, q, v, acc)
-    uz = _nodal_fields(iz, phiz, q, v, acc)
-    fa, ft, fy, fz = work
-    out_a = np.empty((rows, fa.size))
-    out_t = np.empty((rows, ft.size))
-    out_y = np.empty((rows, fy.size))
-    out_z = np.empty((rows, fz.size))
-    for r in range(rows):
-        s = slice(3 * r, 3 * r + 3)
-        nodal_forces(
-            ua[:, s],
-            ut[:, s],
-            uy[:, s],
-            uz[:, s],
-            tab,
-            consts,
-            wts,
-            contact,
-            flags,
-            work,
-            touching[r],
-        )
-        out_a[r] = fa
-        out_t[r] = ft
-        out_y[r] = fy
-        out_z[r] = fz
-    f = np.zeros(q.shape)
-    f[:, ia] = out_a @ phia
-    f[:, it] = out_t @ phit
-    f[:, iy] = out_y @ phiy
-    f[:, iz] = out_z @ phiz
-    return f
 
 
 @njit(cache=True, nogil=True)

@@ -140,10 +140,11 @@ def run_offline(
     lateral_rate: float = 10.0,
     transient: float = 0.0,
 ) -> dict:
-    """Run ``duration`` s as fast as possible, streaming into ``sinks``; returns the summary."""
+    """Run ``duration`` s as fast as possible, streaming into ``sinks``; returns the summary.
+    Without sinks the samples carry no lateral profiles (the summary reads none)."""
     sinks = list(sinks)
     start_time = sim.time
-    samples = evolve(sim, publish_rate, lateral_rate, start_time + duration)
+    samples = evolve(sim, publish_rate, lateral_rate, start_time + duration, profiles=bool(sinks))
     info = run_info(sim, publish_rate, lateral_rate)
     for sink in sinks:
         sink.start(info)

@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from drillstring_ros.dynamics.forces import modal_forces
+from drillstring_ros.dynamics.projection import block_rows, modal_forces, paired_blocks
 from drillstring_ros.dynamics.state import (
     BIT_CONTACT,
     BIT_SPEED_GUESS,
@@ -83,25 +83,22 @@ class StepOperators:
 
 def family_blocks(matrix: np.ndarray, idx: tuple) -> tuple:
     """Diagonal blocks of a reduced matrix for the coordinate groups ``idx`` (axial, torsional,
-    lateral y, lateral z). The straight-string linear operators couple no two families, so
-    these are its only non-zero entries; ValueError if that is not so."""
+    lateral y, lateral z), as ``projection.paired_blocks``. The straight-string linear
+    operators couple no two families, so these are its only non-zero entries; ValueError if
+    that is not so."""
     mask = np.zeros(matrix.shape, dtype=bool)
     for ix in idx:
         mask[np.ix_(ix, ix)] = True
     if np.any(matrix[~mask] != 0.0):
         raise ValueError('reduced matrix couples two mode families: block products do not apply')
-    return tuple(np.ascontiguousarray(matrix[np.ix_(ix, ix)]) for ix in idx)
+    return paired_blocks(tuple(np.ascontiguousarray(matrix[np.ix_(ix, ix)]) for ix in idx))
 
 
 @njit(cache=True)
 def block_matvec(blocks, idx, x):
-    """Product of a block-diagonal matrix (``family_blocks``) with x."""
-    out = np.empty(x.size)
-    for k in range(len(idx)):
-        ix = idx[k]
-        if ix.size:
-            out[ix] = blocks[k] @ x[ix]
-    return out
+    """Product of a block-diagonal matrix (``family_blocks``) with x (``block_rows`` of one
+    row)."""
+    return block_rows(blocks, idx, x.reshape(1, -1))[0]
 
 
 def step_operators(

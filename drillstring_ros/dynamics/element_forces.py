@@ -1,0 +1,178 @@
+"""The element kernels of the nonlinear forces (compiled): nodal forces from nodal fields at the
+Gauss points, and the higher-order strain energy (``forces`` module docstring: the terms)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# Rows of the section constants ``consts`` (n_rows, n_el); row STRAIN + g is u_S' at point g.
+YOUNG, AREA, INERTIA, POLAR, QUARTIC, DENSITY, STRAIN = range(7)
+# Entries of the physics switches ``flags``.
+FINITE_STRAIN, GYROSCOPIC, IMPACTS = range(3)
+
+
+@njit(cache=True)
+def nodal_forces(ua, ut, uy, uz, tab, consts, wts, contact, flags, out, touching):
+    """Nodal nonlinear forces from nodal fields (columns: displacement, velocity, acceleration).
+
+    ua (n_nodes,) the axial displacement (its rates enter no term); ut (n_nodes, 3); uy, uz
+    (2 n_nodes, 3) interleaved (v, θz) and (w, θy). ``tab`` is a
+    ``ShapeTables``, ``contact`` a ``ContactLaw``, both as plain tuples. Outputs ``out`` =
+    (fa, ft (n_nodes,), fy, fz (2 n_nodes,)) and touching (n_nodes,) are overwritten.
+    """
+    t_du, t_tx, t_dtx, t_dv, t_tz, t_dtz, t_dw, t_ty, t_dty = tab
+    gap, radius, lat_free, k_ip, mu, eps = contact
+    fa, ft, fy, fz = out
+    finite_strain, gyroscopic = flags[FINITE_STRAIN], flags[GYROSCOPIC]
+    impacts = flags[IMPACTS]
+    fa[:] = 0.0
+    ft[:] = 0.0
+    fy[:] = 0.0
+    fz[:] = 0.0
+    n_el, n_g = wts.shape
+    # sin and cos of the twist first: libm calls inside the element loop spill its registers.
+    sn_g = np.empty((n_el, n_g))
+    cs_g = np.empty((n_el, n_g))
+    if finite_strain:
+        for e in range(n_el):
+            for g in range(n_g):
+                tx = t_tx[e, g, 0] * ut[e, 0] + t_tx[e, g, 1] * ut[e + 1, 0]
+                sn_g[e, g] = math.sin(tx)
+                cs_g[e, g] = math.cos(tx)
+    if finite_strain or gyroscopic:
+        for e in range(n_el):
+            for g in range(n_g):
+                du = t_du[e, g, 0] * ua[e] + t_du[e, g, 1] * ua[e + 1]
+                tx = t_tx[e, g, 0] * ut[e, 0] + t_tx[e, g, 1] * ut[e + 1, 0]
+                dtx = t_dtx[e, g, 0] * ut[e, 0] + t_dtx[e, g, 1] * ut[e + 1, 0]
+                txd = t_tx[e, g, 0] * ut[e, 1] + t_tx[e, g, 1] * ut[e + 1, 1]
+                txdd = t_tx[e, g, 0] * ut[e, 2] + t_tx[e, g, 1] * ut[e + 1, 2]
+                dv = tz = dtz = tzd = tzdd = 0.0
+                dw = ty = dty = tyd = tydd = 0.0
+                for j in range(4):
+                    r = 2 * e + j
+                    dv += t_dv[e, g, j] * uy[r, 0]
+                    tz += t_tz[e, g, j] * uy[r, 0]
+                    dtz += t_dtz[e, g, j] * uy[r, 0]
+                    tzd += t_tz[e, g, j] * uy[r, 1]
+                    tzdd += t_tz[e, g, j] * uy[r, 2]
+                    dw += t_dw[e, g, j] * uz[r, 0]
+                    ty += t_ty[e, g, j] * uz[r, 0]
+                    dty += t_dty[e, g, j] * uz[r, 0]
+                    tyd += t_ty[e, g, j] * uz[r, 1]
+                    tydd += t_ty[e, g, j] * uz[r, 2]
+                em = consts[YOUNG, e]
+                a = consts[AREA, e]
+                ii = consts[INERTIA, e]
+                ip = consts[POLAR, e]
+                i4 = consts[QUARTIC, e]
+                wgt = wts[e, g]
+                g_du = g_tx = g_dtx = g_dv = g_dtz = g_dw = g_dty = 0.0
+                h_tx = h_ty = h_tz = 0.0
+                if finite_strain:
+                    sn = sn_g[e, g]
+                    cs = cs_g[e, g]
+                    p = dv * dv + dw * dw
+                    s_t = dtz * (dv * sn - dw * cs) - dty * (dv * cs + dw * sn)
+                    dtx2 = dtx * dtx
+                    us = consts[STRAIN + g, e]
+                    g_du = em * (0.5 * a * p + 0.5 * ip * dtx2)
+                    g_tx = em * ii * dtx * (dtz * (dv * cs + dw * sn) + dty * (dv * sn - dw * cs))
+                    g_dtx = em * (
+                        ip * dtx * (us + du) + ip * dtx * p + 0.5 * i4 * dtx2 * dtx + ii * s_t
+                    )
+                    g_dv = em * (
+                        a * du * dv
+                        + 0.5 * a * p * dv
+                        + ip * dtx2 * dv
+                        + ii * dtx * (dtz * sn - dty * cs)
+                    )
+                    g_dtz = em * ii * dtx * (dv * sn - dw * cs)
+                    g_dw = em * (
+                        a * du * dw
+                        + 0.5 * a * p * dw
+                        + ip * dtx2 * dw
+                        - ii * dtx * (dtz * cs + dty * sn)
+                    )
+                    g_dty = -em * ii * dtx * (dv * cs + dw * sn)
+                if gyroscopic:
+                    rip = consts[DENSITY, e] * ip
+                    h_tx = -0.5 * rip * (tz * tydd - ty * tzdd)
+                    h_ty = -rip * (txd * tzd + 0.5 * txdd * tz)
+                    h_tz = rip * (txd * tyd + 0.5 * txdd * ty)
+                for k in range(2):
+                    fa[e + k] -= wgt * g_du * t_du[e, g, k]
+                    ft[e + k] += wgt * ((h_tx - g_tx) * t_tx[e, g, k] - g_dtx * t_dtx[e, g, k])
+                for j in range(4):
+                    r = 2 * e + j
+                    fy[r] += wgt * (
+                        -g_dv * t_dv[e, g, j] + h_tz * t_tz[e, g, j] - g_dtz * t_dtz[e, g, j]
+                    )
+                    fz[r] += wgt * (
+                        -g_dw * t_dw[e, g, j] + h_ty * t_ty[e, g, j] - g_dty * t_dty[e, g, j]
+                    )
+    for i in range(ua.shape[0]):
+        touching[i] = False
+        if not lat_free[i]:
+            continue
+        vy = uy[2 * i, 0]
+        wz = uz[2 * i, 0]
+        r = math.sqrt(vy * vy + wz * wz)
+        pen = r - gap[i]
+        if pen > 0.0:
+            touching[i] = True
+            if impacts:
+                fn = k_ip * pen
+                fy[2 * i] -= fn * vy / r
+                fz[2 * i] -= fn * wz / r
+                txd = ut[i, 1]
+                ft[i] -= mu * fn * radius[i] * txd / math.sqrt(txd * txd + eps * eps)
+
+
+@njit(cache=True)
+def strain_energy(q, fam, tab, consts, wts):
+    """Higher-order strain energy (J) of generalized displacement q (``fam``, ``tab`` plain
+    tuples of ``forces.ModalFamilies``, ``forces.ShapeTables``)."""
+    ia, it, iy, iz, phia, phit, phil, sign = fam
+    t_du, t_tx, t_dtx, t_dv, t_tz, t_dtz, t_dw, t_ty, t_dty = tab
+    ua = phia @ q[ia]
+    ut = phit @ q[it]
+    uy = phil @ q[iy]
+    uz = sign * (np.ascontiguousarray(phil[:, : iz.size]) @ q[iz])
+    total = 0.0
+    n_el, n_g = wts.shape
+    for e in range(n_el):
+        for g in range(n_g):
+            du = t_du[e, g, 0] * ua[e] + t_du[e, g, 1] * ua[e + 1]
+            tx = t_tx[e, g, 0] * ut[e] + t_tx[e, g, 1] * ut[e + 1]
+            dtx = t_dtx[e, g, 0] * ut[e] + t_dtx[e, g, 1] * ut[e + 1]
+            dv = dtz = dw = dty = 0.0
+            for j in range(4):
+                dv += t_dv[e, g, j] * uy[2 * e + j]
+                dtz += t_dtz[e, g, j] * uy[2 * e + j]
+                dw += t_dw[e, g, j] * uz[2 * e + j]
+                dty += t_dty[e, g, j] * uz[2 * e + j]
+            em, a, ii, ip, i4 = (
+                consts[YOUNG, e],
+                consts[AREA, e],
+                consts[INERTIA, e],
+                consts[POLAR, e],
+                consts[QUARTIC, e],
+            )
+            p = dv * dv + dw * dw
+            s_t = dtz * (dv * math.sin(tx) - dw * math.cos(tx)) - dty * (
+                dv * math.cos(tx) + dw * math.sin(tx)
+            )
+            dens = em * (
+                0.5 * a * du * p
+                + a * p * p / 8.0
+                + 0.5 * ip * dtx * dtx * (consts[STRAIN + g, e] + du)
+                + 0.5 * ip * dtx * dtx * p
+                + i4 * dtx**4 / 8.0
+                + ii * dtx * s_t
+            )
+            total += wts[e, g] * dens
+    return total

@@ -93,6 +93,10 @@ $(STAMP_MSGS): $(STAMP_DEPS) $(MSG_SOURCES)
 $(STAMP_PKG): $(STAMP_MSGS) $(PKG_SOURCES)
 	@echo '== drillstring_ros: install into the venv'
 	@rm -rf build/lib build/bdist.* drillstring_ros.egg-info
+	@# numba's cache checks only each kernel's own file: a kernel that calls a changed one
+	@# would load a stale copy, and pip leaves the cache files behind on a reinstall
+	@find '$(VENV)'/lib/python*/site-packages/drillstring_ros -name '*.nb[ic]' -delete 2>/dev/null \
+		|| true
 	@'$(VPY)' -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation \
 		--force-reinstall . 2>&1 | $(PIP_QUIET)
 	@rm -rf build/lib build/bdist.* drillstring_ros.egg-info

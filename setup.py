@@ -15,7 +15,7 @@ setup(
     maintainer_email='dev@drillstring.local',
     python_requires='>=3.10',
     packages=find_packages(include=[PACKAGE, f'{PACKAGE}.*']),
-    package_data={PACKAGE: ['defaults.yaml', 'params/*.yaml']},
+    package_data={PACKAGE: ['defaults.yaml', 'params/*.yaml', 'ros/*.xml']},
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml', 'layouts/foxglove_layout.json']),

@@ -54,6 +54,7 @@ from drillstring_ros.ros.messages import (
 )
 from drillstring_ros.ros.parameters import ParameterTable, StartupError
 from drillstring_ros.ros.stepping import SteppingLoop
+from drillstring_ros.ros.transport import udp_only
 from drillstring_ros.ros.views import Views
 from drillstring_ros.settings import build_config
 from drillstring_ros.stream import Diagnostics, Header, Sample
@@ -280,6 +281,7 @@ def run(argv: list[str] | None = None) -> int:
         print(f'{NODE_NAME}: {problem}', file=sys.stderr)
         return EXIT_STARTUP
     single_thread_blas()
+    udp_only(os.environ)  # before rclpy.init: no shared-memory ports (ros/transport.py)
     sys.setswitchinterval(SWITCH_INTERVAL)
     stop = threading.Event()
 

@@ -30,8 +30,8 @@ PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/drillstrin
 	$(shell find drillstring_ros -type f \( -name '*.py' -o -name '*.yaml' \) \
 		-not -path '*/__pycache__/*' 2>/dev/null)
 
-TARGETS := help setup sim test test-noble test-msgs lint format bench soak loadtest recordings stickslip \
-	controls convergence validation clean
+TARGETS := help setup sim test test-noble setup-noble test-msgs lint format bench soak loadtest \
+	recordings stickslip controls convergence validation clean
 
 .PHONY: $(TARGETS) check
 
@@ -41,6 +41,7 @@ help:
 	@echo '  sim         setup, then run the simulator on the default scenario into recordings/'
 	@echo '  test        setup, lint, then the whole pytest suite'
 	@echo '  test-noble  the suite in build/venv-noble: Ubuntu 24.04 versions (numpy 1.26, no rerun)'
+	@echo '  setup-noble build/venv-noble (with tf2_msgs) and nothing else'
 	@echo '  test-msgs   setup, then tf2_msgs (for the tests only) built into the venv'
 	@echo '  lint        ruff check and ruff format --check'
 	@echo '  format      ruff format and ruff check --fix'
@@ -105,7 +106,7 @@ $(STAMP_PKG): $(STAMP_MSGS) $(PKG_SOURCES)
 	@touch '$@'
 
 # tf2_msgs for the tests (no wheel on PyPI; a ROS 2 install has it): built like drillstring_msgs
-# into the venv, which is never shipped. make test builds it; make setup does not.
+# into the venv, which is never shipped. make test and make test-noble build it, make setup not.
 STAMP_TF := $(VENV)/.stamp-tf2-msgs
 TF_BUILD := $(CURDIR)/build/tf2_msgs
 TF_SOURCES := tests/tf2_msgs/CMakeLists.txt tests/tf2_msgs/package.xml tests/tf2_msgs/msg/TFMessage.msg
@@ -146,9 +147,12 @@ test: setup $(STAMP_TF)
 # rerun-sdk (it needs numpy >= 2), so its tests skip. Not part of `make test`.
 NOBLE_VENV := $(CURDIR)/build/venv-noble
 
-test-noble: check
+# build/venv-noble made like .venv by `make test-msgs` (tf2_msgs included), from the noble pins.
+setup-noble: check
 	$(MAKE) --no-print-directory VENV='$(NOBLE_VENV)' MSG_BUILD='$(CURDIR)/build/msgs-noble' \
-		REQUIREMENTS=requirements-noble.txt setup
+		TF_BUILD='$(CURDIR)/build/tf2_msgs-noble' REQUIREMENTS=requirements-noble.txt test-msgs
+
+test-noble: setup-noble
 	'$(NOBLE_VENV)/bin/python' -m pip check --disable-pip-version-check
 	AMENT_PREFIX_PATH='$(NOBLE_VENV)' ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST \
 		DRILLSTRING_VENV='$(NOBLE_VENV)' '$(NOBLE_VENV)/bin/python' -m pytest tests -ra

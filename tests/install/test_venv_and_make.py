@@ -11,6 +11,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from conftest import REPO, VENV
 
 sys.path.insert(0, str(REPO / 'scripts'))
@@ -142,8 +143,15 @@ def test_unknown_make_target_lists_the_targets() -> None:
         assert re.search(rf'\b{target}\b', result.stderr.splitlines()[0]), target
 
 
+# The make target that sets up each venv the suite runs in (DRILLSTRING_VENV, default .venv).
+SETUP_TARGETS = {REPO / '.venv': 'setup', REPO / 'build' / 'venv-noble': 'setup-noble'}
+
+
 def test_setup_with_nothing_changed_has_nothing_to_do() -> None:
-    result = make('-n', 'setup')
+    target = SETUP_TARGETS.get(VENV.resolve())
+    if target is None:
+        pytest.skip(f'{VENV} is not a venv of the Makefile')
+    result = make('-n', target)
     assert result.returncode == 0, result.stderr
     assert 'pip install' not in result.stdout and 'cmake' not in result.stdout, result.stdout
 

@@ -48,15 +48,18 @@ print(json.dumps({'rows': rows, 'steps': sim.stats.steps, 'iterations': sim.stat
 """
 
 
-def test_kinematic_drive_is_bit_identical_to_the_saved_reference():
+def test_kinematic_drive_matches_the_saved_reference_to_blas_round_off():
     env = os.environ | {'OMP_NUM_THREADS': '1', 'OPENBLAS_NUM_THREADS': '1'}
     out = subprocess.run(
         [sys.executable, '-c', KINEMATIC_RUN], env=env, capture_output=True, text=True, check=True
     )
     got = json.loads(out.stdout)
-    # Bit for bit with this machine's OpenBLAS; another build's kernels may sum in another
-    # order, a few ulps: 1e-12 relative still pins the kinematic path of the step loop.
-    np.testing.assert_allclose(got['rows'], KINEMATIC_REFERENCE, rtol=1e-12, atol=0.0)
+    # Bit for bit with the OpenBLAS builds of requirements.txt that wrote the reference; other
+    # builds sum in another order, and over the 750 steps Ubuntu 24.04's (make test-noble)
+    # ends 1.3e-10 relative away (the top torque at 0.5 s; measured). 1e-9 still fails a
+    # 1e-6 relative change of E, rho, a2 or the initial WOB (1.6e-6 to 3.2e-6 here) or of
+    # the damping alpha (1e-8; measured).
+    np.testing.assert_allclose(got['rows'], KINEMATIC_REFERENCE, rtol=1e-9, atol=0.0)
     assert (got['steps'], got['iterations']) == (KINEMATIC_STEPS, KINEMATIC_ITERATIONS)
 
 

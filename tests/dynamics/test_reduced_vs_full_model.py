@@ -8,7 +8,8 @@ right-hand side, its reaction recovered from its row), in two ways:
 
 - ``exact``: the discrete propagator expm(A h) of the first-order system, the prescribed top
   motion and a constant force carried as extra states: exact up to round-off for a top
-  acceleration that is constant between samples;
+  acceleration that is constant between samples (``propagator``: a Taylor series, not
+  scipy.linalg.expm, whose scipy 1.11 result for 448 states depends on what the heap held);
 - ``newmark``: a plain Newmark (average acceleration) of the full system, for the checks that
   the reduced step, the projection and the Lagrange multiplier of the simulator reproduce
   the full scheme to round-off when every mode of a family is kept.
@@ -36,6 +37,29 @@ TOP_ACCEL = 2.0  # rad/s^2, operation.max_top_accel of the defaults
 RAMP_END = SETPOINT / TOP_ACCEL  # s
 WOB0 = 100.0e3  # N
 TOP_SPEED0 = 5.215  # rad/s
+
+
+def propagator(a: np.ndarray, h: float) -> np.ndarray:
+    """expm(a h) to round-off: the Taylor series of b = a h / 2**s, 1-norm at most 1/2, to
+    b**18 / 18! (the first term left out is below 2e-23 in norm), squared s times.
+
+    Not scipy.linalg.expm: scipy 1.11 (Ubuntu 24.04's) skips the power A^8 of its Pade 9 for
+    matrices of 400 rows and more and reads that scratch slice uninitialised, so the lateral
+    propagator (448 states) held whatever an earlier test had left on the heap; scipy 1.17
+    does not. This agrees with scipy 1.17's expm to 4e-14 of the largest entry on the lateral
+    and torsional propagators of this module (measured).
+    """
+    b = a * h
+    s = max(0, int(np.ceil(np.log2(2.0 * np.abs(b).sum(axis=0).max()))))
+    b /= 2.0**s
+    term = np.eye(b.shape[0])
+    total = term.copy()
+    for k in range(1, 19):
+        term = term @ b / k
+        total += term
+    for _ in range(s):
+        total = total @ total
+    return total
 
 
 class LinearSystem:
@@ -70,7 +94,7 @@ class LinearSystem:
             [-self.Kup, -self.Cup, -self.Mup, force[u]]
         )
         a[2 * m, 2 * m + 1] = a[2 * m + 1, 2 * m + 2] = 1.0
-        prop = scipy.linalg.expm(a * h)
+        prop = propagator(a, h)
         top = self.top
         start = [x0[top], v0[top]] if top is not None else [0.0, 0.0]
         y = np.concatenate([x0[u], v0[u], start, [top_accel(0.0), 1.0]])

@@ -184,15 +184,22 @@ def test_reset_gives_a_new_initial_state_and_a_new_realization(rig):
     t_before = peer.sim_time()
     r = peer.reset()
     assert r.success, r.message
-    t_reset = peer.sim_time()
-    peer.wait_sim(t_reset + 0.1)
+
+    def fresh() -> list:
+        """States after the reset: later stamps, the depth back near 0 (in flight ones not)."""
+        return [(t, m) for t, m in peer.bit if t > t_before and m.depth < 0.5 * depth_before]
+
+    def fresh_with_top_state() -> bool:
+        after = fresh()
+        return bool(after) and any(t == after[0][0] for t, _ in peer.top)
+
+    # synchronised on the messages: states published before the reset may still be in flight
+    assert peer.wait_until(fresh_with_top_state, 60.0), 'no state after the reset'
     with peer.lock:
         stamps = [t for t, _ in peer.bit]
-        fresh = [(t, m) for t, m in peer.bit if t > t_before and m.depth < 0.5 * depth_before]
+        t_new, first = fresh()[0]
         top = {t: m.speed for t, m in peer.top}
     assert all(b > a for a, b in pairwise(stamps))  # monotonic across the reset
-    assert fresh, 'no state after the reset'
-    t_new, first = fresh[0]
     assert first.depth < 1e-3 * depth_before
     assert abs(top[t_new] - TOP0) < 1e-9  # back at the initial top speed, command dropped
     # with delta > 0 each reset draws a new germ: a new realization
@@ -241,20 +248,32 @@ def test_valid_parameter_update_accepted_integer_as_double(rig):
     assert peer.set_param('real_time_factor', 3.0).successful
 
 
+def after_switch(stamps: list[float], step: float, within: float) -> list[float]:
+    """The steps between ``stamps`` (s) from the first one within ``within`` of ``step`` on."""
+    steps = [b - a for a, b in pairwise(stamps)]
+    first = next((i for i, d in enumerate(steps) if abs(d - step) < within), len(steps))
+    return steps[first:]
+
+
 def test_rates_change_at_run_time_and_lateral_profiles_are_consistent(rig):
     sim, peer, _ = rig
+    t0 = peer.sim_time()
     assert peer.set_param('publish_rate', 50.0).successful
     assert peer.set_param('lateral_rate', 2.0).successful
-    t0 = peer.sim_time()
-    peer.wait_sim(t0 + 2.5)
+
+    def switched() -> bool:  # on the messages: the node applies a rate at its next period
+        bit = after_switch([t for t, _ in peer.bit if t > t0], 0.02, 1e-6)
+        lateral = after_switch([t for t, _ in peer.lateral if t > t0], 0.5, 0.021)
+        return len(bit) >= 100 and len(lateral) >= 3
+
+    assert peer.wait_until(switched, 60.0), 'the new rates were not seen'
     with peer.lock:
-        bit = [t for t, _ in peer.bit if t > t0 + 0.1]
-        lateral = [(t, m) for t, m in peer.lateral if t > t0 + 0.1]
+        steps = after_switch([t for t, _ in peer.bit if t > t0], 0.02, 1e-6)
+        lateral = [(t, m) for t, m in peer.lateral if t > t0]
     assert peer.set_param('lateral_rate', 5.0).successful
     assert peer.set_param('publish_rate', 100.0).successful
-    steps = [b - a for a, b in pairwise(bit)]
     assert min(steps) == pytest.approx(0.02, abs=1e-6) and max(steps) < 0.021
-    spacing = [b[0] - a[0] for a, b in pairwise(lateral)]
+    spacing = after_switch([t for t, _ in lateral], 0.5, 0.021)  # one period
     assert spacing and all(abs(d - 0.5) < 0.021 for d in spacing), spacing
     n_nodes = CFG.discretization.elements + 1
     for _, m in lateral:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import importlib
+import os
 import sys
 import threading
 from pathlib import Path
@@ -48,7 +49,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=int,
         default=None,
         metavar='K',
-        help='local worker processes (default: all cores; 1 = no subprocess)',
+        help='local worker processes, also drawing the figures (default: all cores; 1 = no '
+        'subprocess)',
     )
     parser.add_argument(
         '--batch',
@@ -128,7 +130,13 @@ def run(args: argparse.Namespace) -> int:
         on_result=on_result,
     )
     figures.join()
-    paths = outputs.write_outputs(result, args.out, outputs.run_record(result, args.config))
+    cores = os.cpu_count() or 1
+    paths = outputs.write_outputs(
+        result,
+        args.out,
+        outputs.run_record(result, args.config),
+        processes=min(cores, args.workers or cores),  # the figures: local processes too
+    )
     if result.mean_model.failed:
         print(
             f'warning: the mean model failed at t = {result.mean_model.failed_at:.3f} s: '

@@ -8,6 +8,8 @@ plus the distribution of the mean ROP and the convergence curves. Matplotlib's o
 
 from __future__ import annotations
 
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_all_start_methods, get_context
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +30,24 @@ MEAN_MODEL = {'color': 'k', 'lw': 1.4, 'label': 'mean model'}
 STOCH_MEAN = {'color': 'tab:red', 'lw': 1.2, 'ls': '--', 'label': 'mean of the stochastic model'}
 
 
+def _figure(
+    width: float, height: float, rows: int = 1, left: float = 0.85, right: float = 0.15
+) -> Figure:
+    """A ``width`` x ``height`` in figure with ``rows`` axes in fixed margins (``left`` and
+    ``right`` in in): a fixed layout draws the figure once, where a layout engine draws it
+    twice and measures every tick label."""
+    fig = Figure(figsize=(width, height))
+    fig.subplots_adjust(
+        left=left / width,
+        right=1.0 - right / width,
+        bottom=0.55 / height,
+        top=1.0 - 0.35 / height,
+        hspace=0.08,
+    )
+    fig.subplots(rows, 1, sharex=True)
+    return fig
+
+
 def _band(ax, band: Band, factor: float) -> None:
     ax.fill_between(band.axis, band.lower * factor, band.upper * factor, **ENVELOPE)
     if band.mean_model is not None:
@@ -43,8 +63,8 @@ def _title(stats: EnsembleStats, what: str) -> str:
 def spectrum_figure(stats: EnsembleStats, signal: str) -> Figure:
     """Spectrum of ``signal`` (log scale, 0 to f_max Hz) with mean model, mean and envelope."""
     label, unit, factor = DISPLAY[signal]
-    fig = Figure(figsize=(7.0, 4.5), layout='constrained')
-    ax = fig.subplots()
+    fig = _figure(7.0, 4.5)
+    ax = fig.axes[0]
     band = stats.spectrum[signal]
     _band(ax, band, factor)
     if np.any(band.upper > 0.0):  # a signal that never moved (e.g. lateral off) stays linear
@@ -53,7 +73,7 @@ def spectrum_figure(stats: EnsembleStats, signal: str) -> Figure:
     ax.set_xlabel('frequency (Hz)')
     ax.set_ylabel(f'|FFT| of the {label} ({unit})')
     where = f' at x = {stats.spec.x_radial:g} m' if signal == 'radial' else ''
-    ax.set_title(_title(stats, f'{label} spectrum{where}'))
+    ax.set_title(_title(stats, f'{label} spectrum{where}'), y=1.0)
     ax.legend(loc='best', fontsize='small')
     ax.grid(True, which='both', alpha=0.3)
     return fig
@@ -75,8 +95,8 @@ def time_figure(stats: EnsembleStats, signal: str, shown: int = 5) -> Figure:
     """
     label, unit, factor = DISPLAY[signal]
     band = stats.time[signal]
-    fig = Figure(figsize=(7.0, 4.5), layout='constrained')
-    ax = fig.subplots()
+    fig = _figure(7.0, 4.5, right=0.4)  # room for the labels of minima at the window's end
+    ax = fig.axes[0]
     _band(ax, band, factor)
     lost = np.flatnonzero(stats.lost_contact)[:shown]
     kept = [i for i in representative(stats.mean_rop, shown) if i not in set(lost)]
@@ -109,7 +129,7 @@ def time_figure(stats: EnsembleStats, signal: str, shown: int = 5) -> Figure:
     ax.set_xlabel('time (s)')
     ax.set_ylabel(f'{label} ({unit})')
     n_lost = int(stats.lost_contact.sum())
-    ax.set_title(_title(stats, f'{label}, {n_lost} realizations lose contact'))
+    ax.set_title(_title(stats, f'{label}, {n_lost} realizations lose contact'), y=1.0)
     ax.legend(loc='best', fontsize='small')
     ax.grid(True, alpha=0.3)
     return fig
@@ -117,8 +137,8 @@ def time_figure(stats: EnsembleStats, signal: str, shown: int = 5) -> Figure:
 
 def mean_rop_figure(stats: EnsembleStats) -> Figure:
     """Histogram (probability density) of the mean ROP of the stationary part, mm/s."""
-    fig = Figure(figsize=(6.0, 4.0), layout='constrained')
-    ax = fig.subplots()
+    fig = _figure(6.0, 4.0)
+    ax = fig.axes[0]
     rop = stats.mean_rop * 1e3
     ax.hist(
         rop,
@@ -137,7 +157,7 @@ def mean_rop_figure(stats: EnsembleStats) -> Figure:
         )
     ax.set_xlabel('mean ROP (mm/s)')
     ax.set_ylabel('probability density (s/mm)')
-    ax.set_title(_title(stats, 'mean ROP'))
+    ax.set_title(_title(stats, 'mean ROP'), y=1.0)
     ax.legend(loc='best', fontsize='small')
     return fig
 
@@ -145,11 +165,11 @@ def mean_rop_figure(stats: EnsembleStats) -> Figure:
 def convergence_figure(stats: EnsembleStats) -> Figure:
     """Statistics on the first N realizations versus N."""
     c = stats.convergence
-    fig = Figure(figsize=(6.0, 6.0), layout='constrained')
-    a1, a2 = fig.subplots(2, 1, sharex=True)
+    fig = _figure(6.0, 6.0, rows=2, left=0.95)
+    a1, a2 = fig.axes
     a1.plot(c['n'], c['conv_bit_speed_spectrum'], 'o-', ms=3)
     a1.set_ylabel('conv(N), bit-speed spectrum\n(rad/s Hz^1/2)')
-    a1.set_title(_title(stats, 'convergence'))
+    a1.set_title(_title(stats, 'convergence'), y=1.0)
     a2.plot(c['n'], c['mean_rop_mean'] * 1e3, 'o-', ms=3, label='mean')
     a2.plot(c['n'], c['mean_rop_q025'] * 1e3, ':', label='2.5 % quantile')
     a2.plot(c['n'], c['mean_rop_q975'] * 1e3, ':', label='97.5 % quantile')
@@ -168,15 +188,38 @@ def save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def write_all(stats: EnsembleStats, out: Path) -> list[Path]:
-    """Every figure of a run into directory ``out``; returns the paths written."""
-    out.mkdir(parents=True, exist_ok=True)
-    paths = [
-        save(spectrum_figure(stats, s), out / f'spectrum_{s}.png')
-        for s in ('rop', 'radial', 'bit_speed', 'wob')
-    ]
-    paths.append(save(time_figure(stats, 'rop'), out / 'time_rop.png'))
-    paths.append(save(time_figure(stats, 'bit_speed'), out / 'time_bit_speed.png'))
-    paths.append(save(mean_rop_figure(stats), out / 'mean_rop.png'))
-    paths.append(save(convergence_figure(stats), out / 'convergence.png'))
+# File stem -> (figure function, its arguments after the statistics), in the order written.
+FIGURES = {
+    **{f'spectrum_{s}': (spectrum_figure, (s,)) for s in ('rop', 'radial', 'bit_speed', 'wob')},
+    'time_rop': (time_figure, ('rop',)),
+    'time_bit_speed': (time_figure, ('bit_speed',)),
+    'mean_rop': (mean_rop_figure, ()),
+    'convergence': (convergence_figure, ()),
+}
+
+
+def _draw(stats: EnsembleStats, out: Path, names: list[str]) -> list[Path]:
+    """The figures ``names`` (keys of FIGURES) into directory ``out``; their paths."""
+    paths = []
+    for name in names:
+        make, args = FIGURES[name]
+        paths.append(save(make(stats, *args), out / f'{name}.png'))
     return paths
+
+
+def write_all(stats: EnsembleStats, out: Path, processes: int = 1) -> list[Path]:
+    """Every figure of a run into directory ``out``; returns the paths written, in the order
+    of FIGURES. ``processes`` > 1 shares the figures with processes-1 forked copies of this
+    one (where the platform forks; serial otherwise): rendering is CPU-bound and serial."""
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(FIGURES)
+    processes = min(processes, len(names))
+    if processes < 2 or 'fork' not in get_all_start_methods():
+        return _draw(stats, out, names)
+    shares = [names[i::processes] for i in range(processes)]  # the 4 spectra spread first
+    with ProcessPoolExecutor(processes - 1, mp_context=get_context('fork')) as pool:
+        futures = [pool.submit(_draw, stats, out, share) for share in shares[1:]]
+        drawn = _draw(stats, out, shares[0])
+        for fut in futures:
+            drawn += fut.result()
+    return sorted(drawn, key=lambda p: names.index(p.stem))

@@ -4,20 +4,22 @@ Realization i of a run seeded ``seed`` is ``Simulator(config with delta, seed, r
 and depends on (seed, i) alone; the mean model is the same configuration with delta = 0.
 Each realization is recorded at ``spec.sample_dt`` and reduced where it runs
 (``ensemble.summarize``), so only small summaries travel back. The tasks (mean model first) are
-cut into consecutive batches of ``batch`` realizations, each advanced together in one vectorized
-state (``dynamics.batch``), on local processes (``workers``, forked from one server that has
+cut into ceil(N / ``batch``) consecutive batches whose sizes differ by one at most (no short
+batch left to run alone at the end), each advanced together in one vectorized state
+(``dynamics.batch``), on local processes (``workers``, forked from one server that has
 imported the simulator stack, and given the modal basis computed once by the parent) or on a
 Dask cluster (``scheduler='tcp://host:port'``). Each process builds its batch (on one modal
-basis) once and redraws the germs with ``Simulator.reset``. A batch's results depend on the
-batch size only (through the round-off of its matrix-matrix products), never on the number of
-workers, and they are aggregated in realization order. A realization whose simulation fails
-is recorded as failed; the others of its batch go on.
+basis, as many rows as the largest batch) once and redraws the germs with ``Simulator.reset``.
+A batch's results depend on the batch size only (through the round-off of its matrix-matrix
+products), never on the number of workers, and they are aggregated in realization order. A
+realization whose simulation fails is recorded as failed; the others of its batch go on.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import importlib.util
+import math
 import os
 import sys
 import time
@@ -101,31 +103,33 @@ def _init_worker(model: Config, basis: ModalBasis) -> None:
     _WORKER_BASIS[:] = [(model, basis)]
 
 
-def _batch_for(tasks: list[Task]) -> Batch:
-    """A Batch of at least len(tasks) rows for the tasks' model: this process's last one when
-    it fits, else one built on a single modal basis (the parent's when it sent one)."""
+def _batch_for(tasks: list[Task], rows: int) -> Batch:
+    """A Batch of ``rows`` rows for the tasks' model: this process's last one when it has
+    them, else one built on a single modal basis (the parent's when it sent one)."""
     from drillstring_ros.dynamics.batch import Batch  # numba: workers only
     from drillstring_ros.dynamics.simulator import Simulator
 
     model = with_delta(tasks[0].config, 0.0, 0)
     if _WORKER_BATCH:
         batch = _WORKER_BATCH[0]
-        if len(batch.sims) >= len(tasks) and with_delta(batch.sims[0].config, 0.0, 0) == model:
+        if len(batch.sims) == rows and with_delta(batch.sims[0].config, 0.0, 0) == model:
             return batch
     basis = next((b for m, b in _WORKER_BASIS if m == model), None)
     first = Simulator(model, basis=basis)
-    sims = [first] + [Simulator(model, basis=first.basis) for _ in tasks[1:]]
+    sims = [first] + [Simulator(model, basis=first.basis) for _ in range(rows - 1)]
     _WORKER_BATCH[:] = [Batch(sims)]
     return _WORKER_BATCH[0]
 
 
-def run_batch(tasks: list[Task]) -> list[Summary]:
+def run_batch(tasks: list[Task], rows: int | None = None) -> list[Summary]:
     """Simulate tasks of one model together (a worker's unit) and reduce each to its Summary,
-    in order. A realization whose simulation fails is recorded as failed, the others go on."""
+    in order. A realization whose simulation fails is recorded as failed, the others go on.
+    They run in a Batch of ``rows`` >= len(tasks) rows (default len(tasks)), the last rows
+    idle: a run gives every batch the same rows, whichever process takes it."""
     start = time.perf_counter()
     spec = tasks[0].spec
     with threadpool_limits(limits=1):  # the same arithmetic whatever the process layout
-        batch = _batch_for(tasks)
+        batch = _batch_for(tasks, max(rows or 0, len(tasks)))
         batch.reset([(t.seed, max(t.realization, 0), t.config.uncertainty.delta) for t in tasks])
         hist = record(batch, spec)
     wall = (time.perf_counter() - start) / len(tasks)
@@ -155,8 +159,17 @@ def run_task(task: Task) -> Summary:
 
 
 def _batches(tasks: list[Task], size: int) -> list[tuple[int, list[Task]]]:
-    """Consecutive batches of ``size`` tasks with the index of their first task."""
-    return [(i, tasks[i : i + size]) for i in range(0, len(tasks), size)]
+    """ceil((len(tasks) - 1) / size) consecutive batches (``size`` realizations each, the mean
+    model one more task) with the index of their first task, sizes shared out evenly, the
+    larger first; they depend on len(tasks) and ``size`` only, never on the workers."""
+    count = max(1, math.ceil((len(tasks) - 1) / size))
+    small, larger = divmod(len(tasks), count)
+    out, first = [], 0
+    for b in range(count):
+        n = small + (b < larger)
+        out.append((first, tasks[first : first + n]))
+        first += n
+    return out
 
 
 @dataclass(frozen=True)
@@ -215,9 +228,10 @@ def _on_local_processes(
     The workers fork from a server process that has imported the simulator stack once, and
     get the modal basis computed once here (while that server starts) instead of each
     computing its own."""
+    rows = len(batches[0][1])  # the largest batch
     if workers == 1:
         for first, batch in batches:
-            yield from enumerate(run_batch(batch), start=first)
+            yield from enumerate(run_batch(batch, rows), start=first)
         return
     ctx = get_context('forkserver')
     ctx.set_forkserver_preload(['drillstring_ros.dynamics.batch'])
@@ -230,7 +244,7 @@ def _on_local_processes(
         initargs=(model, model_basis(model)),
     )
     try:
-        futures = {pool.submit(run_batch, b): i for i, b in batches}
+        futures = {pool.submit(run_batch, b, rows): i for i, b in batches}
         for fut in as_completed(futures):
             yield from enumerate(fut.result(), start=futures[fut])
     finally:  # on an error or an interrupt, drop what has not started
@@ -246,7 +260,9 @@ def _on_dask(
 
     with Client(scheduler, set_as_default=False) as client:
         info['workers'] = len(client.scheduler_info()['workers'])
-        futures = client.map(run_batch, [b for _, b in batches], pure=False)
+        futures = client.map(
+            run_batch, [b for _, b in batches], rows=len(batches[0][1]), pure=False
+        )
         index = {f.key: i for f, (i, _) in zip(futures, batches, strict=True)}
         for fut in dask_completed(futures, loop=client.loop):
             yield from enumerate(fut.result(), start=index[fut.key])

@@ -34,9 +34,12 @@ def run_record(result: MonteCarloResult, config_file: Path | None) -> dict:
     }
 
 
-def write_outputs(result: MonteCarloResult, out: Path, run: dict) -> list[Path]:
+def write_outputs(
+    result: MonteCarloResult, out: Path, run: dict, processes: int = 1
+) -> list[Path]:
     """statistics.json (with ``run`` as its run section), the CSV tables and the PNG figures
-    of a finished run into directory ``out``; returns the paths."""
+    (drawn by ``processes`` processes) of a finished run into directory ``out``; returns the
+    paths."""
     from drillstring_ros.studies import figures  # matplotlib only when figures are made
 
     out.mkdir(parents=True, exist_ok=True)
@@ -56,7 +59,7 @@ def write_outputs(result: MonteCarloResult, out: Path, run: dict) -> list[Path]:
     paths.append(_write_csv(out / 'time.csv', *_band_columns(stats, 'time', 'time (s)')))
     c = stats.convergence
     paths.append(_write_csv(out / 'convergence.csv', list(c), list(c.values())))
-    paths += figures.write_all(stats, out)
+    paths += figures.write_all(stats, out, processes)
     return paths
 
 

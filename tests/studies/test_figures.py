@@ -62,3 +62,11 @@ def test_write_all_gives_valid_pngs(stats, tmp_path):
         img = imread(p)
         assert img.shape[0] > 300 and img.shape[1] > 500
         assert img[..., :3].std() > 0.05  # not blank
+
+
+def test_forked_figures_are_the_serial_ones(stats, tmp_path):
+    serial = figures.write_all(stats, tmp_path / 'serial')
+    shared = figures.write_all(stats, tmp_path / 'shared', processes=3)
+    assert [p.name for p in shared] == [p.name for p in serial]
+    for a, b in zip(serial, shared, strict=True):
+        assert a.read_bytes() == b.read_bytes(), a.name

@@ -113,6 +113,22 @@ def test_batch_size_changes_results_by_round_off_only(config, local_run):
         assert np.abs(one.stats.windows[k] - ref).max() <= 1e-9 * np.abs(ref).max(), k
 
 
+def test_batches_share_the_tasks_evenly():
+    """64 realizations and the mean model in batches of 8: one of 9 and seven of 8."""
+    for realizations, size, expected in (
+        (64, 8, [9] + [8] * 7),
+        (4, 8, [5]),
+        (4, 2, [3, 2]),
+        (1, 1, [2]),
+        (20, 8, [7, 7, 7]),
+    ):
+        tasks = list(range(realizations + 1))
+        batches = montecarlo._batches(tasks, size)
+        assert [len(b) for _, b in batches] == expected
+        assert [t for _, b in batches for t in b] == tasks
+        assert [first for first, _ in batches] == [b[0] for _, b in batches]
+
+
 def test_quiet_without_a_terminal(config, capsys):
     montecarlo.run(config, 0.05, 1, seed=0, spec=SPEC, workers=1)
     out = capsys.readouterr()

@@ -24,6 +24,7 @@ if TYPE_CHECKING:  # the simulator (numba) is imported by whoever builds one
     from drillstring_ros.dynamics.simulator import Simulator
 
 GRID_TOLERANCE = 1e-9  # relative: a control period is a multiple of dt to this
+AHEAD_PERIODS = 100  # control periods a run ahead of its consumer advances per compiled call
 
 
 def control_steps(dt: float, publish_rate: float) -> int:
@@ -65,6 +66,7 @@ def evolve(
     until: float = math.inf,
     setpoint: Callable[[], float | None] | None = None,
     profiles: bool = True,
+    ahead: bool = False,
 ) -> Iterator[tuple[Sample, bool]]:
     """Yield ``(sample, lateral)``: the current state, then one sample per control period
     until the simulator reaches ``until`` (s, absolute simulated time; inf: for ever).
@@ -72,18 +74,31 @@ def evolve(
     ``setpoint``, when given, is called before each period; a value that is not None becomes the
     top-drive speed setpoint (rad/s; ValueError from the simulator when out of range).
     ``profiles`` False leaves the lateral profiles of the samples empty (not computed).
-    ValueError at the call (not at the first sample) when the control period is not a positive
-    multiple of the simulator's dt.
+    ``ahead`` lets the simulator run up to ``AHEAD_PERIODS`` periods (never past ``until``)
+    ahead of the sample yielded, in one compiled call: the same samples, for a consumer that
+    reads nothing else of the simulator; it needs a finite ``until``, no ``setpoint`` and no
+    ``profiles``. ValueError at the call (not at the first sample) when the control period is
+    not a positive multiple of the simulator's dt, or ``ahead`` is given without them.
     """
-    control_steps(sim.dt, publish_rate)
-    return _samples(
-        sim,
-        1.0 / publish_rate,
-        LateralSchedule(lateral_rate, publish_rate, sim.time),
-        until,
-        setpoint,
-        profiles,
-    )
+    steps = control_steps(sim.dt, publish_rate)
+    lateral = LateralSchedule(lateral_rate, publish_rate, sim.time)
+    if ahead:
+        if setpoint is not None or profiles or not math.isfinite(until):
+            raise ValueError('ahead needs a finite until, no setpoint and no profiles')
+        return _samples_ahead(sim, 1.0 / publish_rate, steps, lateral, until)
+    return _samples(sim, 1.0 / publish_rate, lateral, until, setpoint, profiles)
+
+
+def _periods_until(start: float, period: float, dt: float, until: float) -> int:
+    """Number of control periods of ``period`` s from ``start`` whose end is at or before
+    ``until`` (s, finite) to half a step of ``dt``."""
+    end = until + 0.5 * dt
+    k = max(0, math.floor((end - start) / period))
+    while start + (k + 1) * period <= end:
+        k += 1
+    while k > 0 and start + k * period > end:
+        k -= 1
+    return k
 
 
 def _samples(
@@ -98,11 +113,26 @@ def _samples(
     sample = sim.sample(profiles)
     yield sample, lateral(sample.time)
     k = 0
-    while start + (k + 1) * period <= until + 0.5 * sim.dt:
+    while start + (k + 1) * period <= until + 0.5 * sim.dt:  # (until may be inf)
         k += 1
         speed = setpoint() if setpoint is not None else None
         sample = sim.step(start + k * period, speed, profiles)
         yield sample, lateral(sample.time)
+
+
+def _samples_ahead(
+    sim: Simulator, period: float, steps: int, lateral: LateralSchedule, until: float
+) -> Iterator[tuple[Sample, bool]]:
+    sample = sim.sample(False)
+    yield sample, lateral(sample.time)
+    left = _periods_until(sim.time, period, sim.dt, until)
+    while left > 0:
+        samples, error = sim.periods(min(left, AHEAD_PERIODS), steps)
+        for sample in samples:
+            yield sample, lateral(sample.time)
+        if error is not None:
+            raise error
+        left -= len(samples)
 
 
 def single_thread_blas() -> None:
@@ -144,7 +174,11 @@ def run_offline(
     Without sinks the samples carry no lateral profiles (the summary reads none)."""
     sinks = list(sinks)
     start_time = sim.time
-    samples = evolve(sim, publish_rate, lateral_rate, start_time + duration, profiles=bool(sinks))
+    until = start_time + duration
+    if sinks:
+        samples = evolve(sim, publish_rate, lateral_rate, until)
+    else:
+        samples = evolve(sim, publish_rate, lateral_rate, until, profiles=False, ahead=True)
     info = run_info(sim, publish_rate, lateral_rate)
     for sink in sinks:
         sink.start(info)

@@ -25,10 +25,17 @@ from drillstring_ros.dynamics.germ import check_delta, germ_for
 from drillstring_ros.dynamics.initial_state import lateral_coordinates
 from drillstring_ros.dynamics.integrator import (
     AXIAL,
+    N_RECORD,
+    RECORD_BIT_SPEED,
+    RECORD_ITERATIONS,
+    RECORD_ROP,
+    RECORD_TOP_TORQUE,
     ROTATION,
     StepOperators,
+    bit_velocity,
     bordered_solve,
     family_blocks,
+    run_periods,
     run_steps,
     step_operators,
 )
@@ -285,7 +292,11 @@ class Simulator:
     @property
     def hook_load(self) -> float:
         """Hook load of the current static state, N: buoyed weight - drag - static WOB."""
-        return self._hook_load0 - (self._st[slot.STATIC_WOB] - self.config.operation.initial_wob)
+        return self._hook_load_at(float(self._st[slot.STATIC_WOB]))
+
+    def _hook_load_at(self, static_wob: float) -> float:
+        """Hook load (N) of the static state at ``static_wob`` (N)."""
+        return self._hook_load0 - (static_wob - self.config.operation.initial_wob)
 
     def step(
         self, until_time: float, top_speed_setpoint: float | None = None, lateral: bool = True
@@ -321,35 +332,37 @@ class Simulator:
             if st[slot.STATIC_WOB] != self._stiffness_wob:
                 self._set_stiffness(float(st[slot.STATIC_WOB]))
 
-    def _run(self, n: int, dt: float, depth: int) -> None:
+    def _kernel_args(self, dt: float) -> tuple:
+        """The arguments of ``run_steps`` after (n_steps, dt)."""
         ig = self.config.integrator
+        return (
+            self._q,
+            self._v,
+            self._a,
+            self._st,
+            self._counters,
+            self._touching,
+            self._Mr_b,
+            self._Cr_b,
+            self._idx,
+            self._bit_modes,
+            self._top_modes,
+            *self._operators(dt).args(),
+            self.max_top_accel,
+            self._drive,
+            self._drive_params,
+            self._operation.wob_rate,
+            self.law.params,
+            self.law.germ,
+            ig.tolerance,
+            ig.max_iterations,
+            self.forces.args(),
+        )
+
+    def _run(self, n: int, dt: float, depth: int) -> None:
         remaining = n
         while remaining:
-            done = run_steps(
-                remaining,
-                dt,
-                self._q,
-                self._v,
-                self._a,
-                self._st,
-                self._counters,
-                self._touching,
-                self._Mr_b,
-                self._Cr_b,
-                self._idx,
-                self._bit_modes,
-                self._top_modes,
-                *self._operators(dt).args(),
-                self.max_top_accel,
-                self._drive,
-                self._drive_params,
-                self._operation.wob_rate,
-                self.law.params,
-                self.law.germ,
-                ig.tolerance,
-                ig.max_iterations,
-                self.forces.args(),
-            )
+            done = run_steps(remaining, dt, *self._kernel_args(dt))
             remaining -= done
             if remaining:
                 if depth >= MAX_HALVINGS:
@@ -361,6 +374,39 @@ class Simulator:
                 self._run(2, 0.5 * dt, depth + 1)
                 remaining -= 1
 
+    def periods(self, n: int, period_steps: int) -> tuple[list[Sample], SolverError | None]:
+        """Advance up to ``n`` control periods of ``period_steps`` steps of dt in one compiled
+        call; return the sample (without lateral profiles) of each period advanced, and the
+        SolverError that stopped the run (None). The samples and the state are those of as
+        many ``step`` calls; while the static WOB ramps, one period is advanced by ``step``'s
+        path."""
+        st = self._st
+        if st[slot.STATIC_WOB] != st[slot.WOB_SETPOINT]:
+            n = 1
+        start = _time.perf_counter()
+        record = np.empty((n, N_RECORD))
+        touched = np.empty((n, self._touching.size), dtype=np.bool_)
+        done, partial = 0, 0
+        error = None
+        try:
+            if n > 1:
+                done, partial = run_periods(
+                    n, period_steps, record, touched, self.dt, *self._kernel_args(self.dt)
+                )
+            if done < n:
+                self._advance(period_steps - partial)
+        except SolverError as exc:
+            error = exc
+        finally:
+            self._wall += _time.perf_counter() - start
+        samples = [
+            self._sample(row, touched[p], _NO_PROFILE, _NO_PROFILE, _NO_PROFILE)
+            for p, row in enumerate(record[:done].tolist())
+        ]
+        if done < n and error is None:
+            samples.append(self.sample(False))
+        return samples, error
+
     def sample(self, lateral: bool = True) -> Sample:
         """The current state as a published sample; without ``lateral``, its lateral_y,
         lateral_z and radial profiles are empty (not computed), the contact flags are kept."""
@@ -371,25 +417,31 @@ class Simulator:
             radial = np.hypot(y, z)
         else:
             y = z = radial = _NO_PROFILE
-        bit_velocity = self._bit_modes.T @ self._v
+        row = st.tolist() + [0.0] * (N_RECORD - slot.N_STATE)
+        row[RECORD_ROP], row[RECORD_BIT_SPEED] = bit_velocity(self._bit_modes, self._v)
+        drive = self._drive
+        row[RECORD_TOP_TORQUE] = st[slot.TOP_TORQUE] if drive is _NO_DRIVE else drive[TORQUE]
+        row[RECORD_ITERATIONS] = self._counters[slot.LAST_ITERATIONS]
+        return self._sample(row, self._touching.copy(), y, z, radial)
+
+    def _sample(self, row: list, contact: np.ndarray, y, z, radial) -> Sample:
+        """The sample of a record row (``integrator.N_RECORD`` values) and its contact flags."""
         return Sample(
-            time=float(st[slot.TIME]),
-            bit_speed=float(bit_velocity[ROTATION]),
-            rop=float(bit_velocity[AXIAL]),
-            wob=float(st[slot.WOB]),
-            torque=float(st[slot.TOB]),
-            depth=float(st[slot.HOLE] - self._hole0),
-            on_bottom=bool(st[slot.BIT_CONTACT] > 0.5),
-            top_speed=float(st[slot.TOP_SPEED]),
-            top_setpoint=float(st[slot.SETPOINT]),
-            top_torque=float(
-                st[slot.TOP_TORQUE] if self._drive is _NO_DRIVE else self._drive[TORQUE]
-            ),
-            hook_load=self.hook_load,
+            time=row[slot.TIME],
+            bit_speed=row[RECORD_BIT_SPEED],
+            rop=row[RECORD_ROP],
+            wob=row[slot.WOB],
+            torque=row[slot.TOB],
+            depth=row[slot.HOLE] - self._hole0,
+            on_bottom=row[slot.BIT_CONTACT] > 0.5,
+            top_speed=row[slot.TOP_SPEED],
+            top_setpoint=row[slot.SETPOINT],
+            top_torque=float(row[RECORD_TOP_TORQUE]),
+            hook_load=self._hook_load_at(row[slot.STATIC_WOB]),
             lateral_y=y,
             lateral_z=z,
             radial=radial,
-            contact=self._touching.copy(),
-            iterations=int(self._counters[slot.LAST_ITERATIONS]),
-            stalled=bool(st[slot.BIT_CONTACT] == STALLED),
+            contact=contact,
+            iterations=int(row[RECORD_ITERATIONS]),
+            stalled=row[slot.BIT_CONTACT] == STALLED,
         )

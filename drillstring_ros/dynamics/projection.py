@@ -9,7 +9,9 @@ n_y, and the z rotations' sign is flipped on the nodal side.
 
 A block-diagonal reduced matrix is held as its family blocks (axial, torsional, lateral y,
 lateral z); ``paired_blocks`` replaces an xz-plane block equal to the xy-plane one (to
-round-off) by an empty array, which the products read as "the xy-plane block for both".
+round-off) by an empty array, which the products read as "the xy-plane block for both", and a
+block diagonal to round-off (the reduced mass of mass-normalized modes) by its diagonal as one
+row (1, k), which the products read as a scaling.
 """
 
 from __future__ import annotations
@@ -22,19 +24,43 @@ from drillstring_ros.dynamics.element_forces import nodal_forces
 PAIR_TOLERANCE = 1e-12  # relative difference of the two planes' blocks left to round-off
 
 
+def _diagonal_row(block: np.ndarray) -> np.ndarray:
+    """A square block as its diagonal (1, k) when its off-diagonal entries are within
+    ``PAIR_TOLERANCE`` of its largest entry (module docstring), else the block itself."""
+    if block.shape[0] < 2:
+        return block
+    diagonal = np.diag(block)
+    scale = np.abs(block).max()
+    if np.all(np.abs(block - np.diag(diagonal)) <= PAIR_TOLERANCE * scale):
+        return np.ascontiguousarray(diagonal.reshape(1, -1))
+    return block
+
+
 def paired_blocks(blocks: tuple) -> tuple:
     """Family blocks (axial, torsional, y, z) with the z block emptied when it equals the y
-    block to ``PAIR_TOLERANCE`` relative to the largest entry (module docstring)."""
+    block to ``PAIR_TOLERANCE`` relative to the largest entry, and the blocks diagonal to that
+    tolerance held as their diagonal (module docstring)."""
     by, bz = blocks[2], blocks[3]
     scale = np.abs(by).max() if by.size else 0.0
     if by.shape == bz.shape and np.all(np.abs(by - bz) <= PAIR_TOLERANCE * scale):
-        return (*blocks[:3], np.zeros((0, 0)))
-    return blocks
+        blocks = (*blocks[:3], np.zeros((0, 0)))
+    return tuple(_diagonal_row(b) for b in blocks)
+
+
+@njit(cache=True)
+def _scaled_rows(diagonal, ix, x, out):
+    """out[:, ix] = x[:, ix] * diagonal for a block held as its diagonal (1, k)."""
+    for r in range(x.shape[0]):
+        for i in range(ix.size):
+            out[r, ix[i]] = diagonal[0, i] * x[r, ix[i]]
 
 
 @njit(cache=True)
 def _small_rows(block, ix, x, out):
     """out[:, ix] = x[:, ix] @ block.T for a small block, by loops."""
+    if block.shape[0] != ix.size:
+        _scaled_rows(block, ix, x, out)
+        return
     for r in range(x.shape[0]):
         for i in range(ix.size):
             s = 0.0
@@ -53,6 +79,10 @@ def block_rows(blocks, idx, x):
     iy, iz = idx[2], idx[3]
     if iy.size == 0:
         return out
+    if blocks[2].shape[0] != iy.size:
+        _scaled_rows(blocks[2], iy, x, out)
+        _small_rows(blocks[3] if blocks[3].size else blocks[2][:, : iz.size], iz, x, out)
+        return out
     if blocks[3].size == 0 and iz.size > 0:
         ny, nz = iy.size, iz.size
         stacked = np.zeros((2 * rows, ny))
@@ -69,7 +99,9 @@ def block_rows(blocks, idx, x):
                 out[r, iz[k]] = prod[2 * r + 1, k]
         return out
     out[:, iy] = np.ascontiguousarray(x[:, iy]) @ blocks[2].T
-    if iz.size:
+    if blocks[3].shape[0] != iz.size:
+        _scaled_rows(blocks[3], iz, x, out)
+    elif iz.size:
         out[:, iz] = np.ascontiguousarray(x[:, iz]) @ blocks[3].T
     return out
 

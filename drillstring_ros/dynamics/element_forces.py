@@ -15,8 +15,8 @@ FINITE_STRAIN, GYROSCOPIC, IMPACTS = range(3)
 
 # sin and cos by the reduction of fdlibm (x = n pi/2 + r, pi/2 split in a 33-bit head and its
 # tail: n PIO2_1 is exact for |n| < 2^20) and its minimax polynomials on |r| <= pi/4 (kernel_sin,
-# kernel_cos): within an ulp of libm (measured on 1e5 random angles up to the limit), in a loop
-# LLVM vectorizes (libm calls stay scalar: 12 times faster). Beyond SINCOS_LIMIT rad, libm.
+# kernel_cos): within an ulp of libm, or 1e-20 absolute near the zeros (the reduction), in a
+# loop LLVM vectorizes (libm calls stay scalar: 12 times faster). Beyond SINCOS_LIMIT rad, libm.
 TWO_OVER_PI = 6.36619772367581382433e-01
 PIO2_1 = 1.57079632673412561417e00
 PIO2_1T = 6.07710050650619224932e-11

@@ -154,3 +154,58 @@ def test_samples_without_profiles_keep_every_scalar(sim, config, basis):
             b.depth,
         )
         assert len(a.radial) == 0 < len(b.radial)
+
+
+def _fields(s) -> tuple:
+    return (
+        s.time,
+        s.bit_speed,
+        s.rop,
+        s.wob,
+        s.torque,
+        s.depth,
+        s.on_bottom,
+        s.top_speed,
+        s.top_setpoint,
+        s.top_torque,
+        s.hook_load,
+        s.iterations,
+        s.stalled,
+        tuple(s.contact),
+    )
+
+
+@pytest.mark.parametrize(
+    'over',
+    [
+        {},
+        {'top_drive': {'model': 'pi'}},
+        {'operation': {'initial_wob': 90e3}},  # started off its setpoint: the WOB ramps
+    ],
+    ids=['kinematic', 'pi-drive', 'wob-ramp'],
+)
+def test_ahead_gives_the_samples_of_the_period_by_period_loop(config, basis, over):
+    """The same samples, to the bit: the same steps in the same order, more periods a call."""
+    cfg = replace(config, **over)
+    sim = ds.Simulator(cfg, basis=basis)
+    if over.get('operation'):
+        sim.set_wob_setpoint(100e3)
+    ahead = [s for s, _ in evolve(sim, 100.0, until=0.505, profiles=False, ahead=True)]
+    ref = ds.Simulator(cfg, basis=basis)
+    if over.get('operation'):
+        ref.set_wob_setpoint(100e3)
+    want = [s for s, _ in evolve(ref, 100.0, until=0.505, profiles=False)]
+    assert len(ahead) == len(want) == 51
+    assert [_fields(s) for s in ahead] == [_fields(s) for s in want]
+    assert sim.time == ref.time
+
+
+@pytest.mark.parametrize(
+    'kwargs',
+    [{'setpoint': lambda: None}, {'profiles': True}, {'until': math.inf}],
+    ids=['setpoint', 'profiles', 'endless'],
+)
+def test_ahead_without_its_conditions_is_refused_at_the_call(sim, kwargs):
+    args = {'until': 1.0, 'profiles': False, **kwargs}
+    with pytest.raises(ValueError, match='ahead needs'):
+        evolve(sim, 100.0, ahead=True, **args)

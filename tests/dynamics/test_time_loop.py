@@ -3,6 +3,7 @@ control-period check, against a hand-stepped simulator and closed-form schedules
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -157,22 +158,10 @@ def test_samples_without_profiles_keep_every_scalar(sim, config, basis):
 
 
 def _fields(s) -> tuple:
-    return (
-        s.time,
-        s.bit_speed,
-        s.rop,
-        s.wob,
-        s.torque,
-        s.depth,
-        s.on_bottom,
-        s.top_speed,
-        s.top_setpoint,
-        s.top_torque,
-        s.hook_load,
-        s.iterations,
-        s.stalled,
-        tuple(s.contact),
-    )
+    """Every field of a sample but the (empty) lateral profiles, the contact flags as a tuple."""
+    skip = ('lateral_y', 'lateral_z', 'radial', 'contact')
+    values = tuple(getattr(s, f.name) for f in dataclasses.fields(s) if f.name not in skip)
+    return (*values, tuple(s.contact))
 
 
 @pytest.mark.parametrize(

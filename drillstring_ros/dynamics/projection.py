@@ -22,24 +22,25 @@ from numba import njit
 from drillstring_ros.dynamics.element_forces import nodal_forces
 
 PAIR_TOLERANCE = 1e-12  # relative difference of the two planes' blocks left to round-off
+DIAGONAL_TOLERANCE = 1e-14  # off-diagonal entries of a diagonal block relative to its largest
 
 
 def _diagonal_row(block: np.ndarray) -> np.ndarray:
     """A square block as its diagonal (1, k) when its off-diagonal entries are within
-    ``PAIR_TOLERANCE`` of its largest entry (module docstring), else the block itself."""
+    ``DIAGONAL_TOLERANCE`` of its largest entry (module docstring), else the block itself."""
     if block.shape[0] < 2:
         return block
     diagonal = np.diag(block)
     scale = np.abs(block).max()
-    if np.all(np.abs(block - np.diag(diagonal)) <= PAIR_TOLERANCE * scale):
+    if np.all(np.abs(block - np.diag(diagonal)) <= DIAGONAL_TOLERANCE * scale):
         return np.ascontiguousarray(diagonal.reshape(1, -1))
     return block
 
 
 def paired_blocks(blocks: tuple) -> tuple:
     """Family blocks (axial, torsional, y, z) with the z block emptied when it equals the y
-    block to ``PAIR_TOLERANCE`` relative to the largest entry, and the blocks diagonal to that
-    tolerance held as their diagonal (module docstring)."""
+    block to ``PAIR_TOLERANCE`` relative to the largest entry, and the blocks diagonal to
+    ``DIAGONAL_TOLERANCE`` held as their diagonal (module docstring)."""
     by, bz = blocks[2], blocks[3]
     scale = np.abs(by).max() if by.size else 0.0
     if by.shape == bz.shape and np.all(np.abs(by - bz) <= PAIR_TOLERANCE * scale):

@@ -147,7 +147,9 @@ def rounds(count: int, runs: dict[str, Callable[[], dict | float | None]]) -> di
             try:
                 results[name].append(run())
             except (subprocess.CalledProcessError, OSError, ValueError) as exc:
-                print(f'  {name}: {exc}', file=sys.stderr)
+                said = getattr(exc, 'stderr', None) or ''
+                last = said.strip().splitlines()[-1:] or ['']
+                print(f'  {name}: {exc} {last[0]}', file=sys.stderr)
                 results[name].append(None)
     return results
 

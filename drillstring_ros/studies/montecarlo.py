@@ -220,6 +220,21 @@ def _table_row(s: Summary) -> dict:
     return row
 
 
+def _start_forkserver() -> None:
+    """Start the fork server with Python's safe path: it starts as ``python -c``, which would
+    put the working directory first on its sys.path, so that a checkout's ``drillstring_ros``
+    (run from the repository root) would shadow the installed package in every worker."""
+    before = os.environ.get('PYTHONSAFEPATH')
+    os.environ['PYTHONSAFEPATH'] = '1'
+    try:
+        forkserver.ensure_running()
+    finally:
+        if before is None:
+            del os.environ['PYTHONSAFEPATH']
+        else:
+            os.environ['PYTHONSAFEPATH'] = before
+
+
 def _on_local_processes(
     batches: list[tuple[int, list[Task]]], workers: int
 ) -> Iterator[tuple[int, Summary]]:
@@ -235,7 +250,7 @@ def _on_local_processes(
         return
     ctx = get_context('forkserver')
     ctx.set_forkserver_preload(['drillstring_ros.dynamics.batch'])
-    forkserver.ensure_running()  # it imports the simulator stack while the basis is computed
+    _start_forkserver()  # it imports the simulator stack while the basis is computed
     model = with_delta(batches[0][1][0].config, 0.0, 0)
     pool = ProcessPoolExecutor(
         max_workers=workers,

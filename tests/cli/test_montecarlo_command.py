@@ -3,9 +3,11 @@
 import argparse
 import csv
 import json
+import subprocess
 
 import numpy as np
 import pytest
+from conftest import VENV
 from matplotlib.image import imread
 
 from drillstring_ros.commands import montecarlo as cmd
@@ -151,3 +153,20 @@ def test_cli_reports_bad_input_on_one_line(monkeypatch, capsys, tmp_path):
     err = capsys.readouterr().err
     assert code == 2
     assert err.count('\n') == 1 and 'sqrt(3/7)' in err and err.startswith('drillstring montecarlo')
+
+
+def test_workers_import_the_installed_package_whatever_the_working_directory(tmp_path):
+    """From a directory holding a ``drillstring_ros`` of its own (a checkout's root), the
+    workers still run the installed package: the fork server starts with the safe path."""
+    decoy = tmp_path / 'drillstring_ros' / 'dynamics'  # what the fork server preloads, empty
+    decoy.mkdir(parents=True)
+    for module in (decoy.parent / '__init__.py', decoy / '__init__.py', decoy / 'batch.py'):
+        module.write_text('')
+    cfg = tmp_path / 'cheap.yaml'
+    cfg.write_text('physics: {lateral: false}\n')
+    argv = [str(VENV / 'bin' / 'drillstring'), 'montecarlo', '--delta', '0.1']
+    argv += ['--realizations', '2', '--duration', '0.5', '--workers', '2', '--batch', '1']
+    argv += ['--config', str(cfg), '--no-progress', '--out', str(tmp_path / 'out')]
+    done = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert '2 realizations ok, 0 failed' in done.stdout, done.stdout + done.stderr

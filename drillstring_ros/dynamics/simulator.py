@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import time as _time
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -13,7 +12,6 @@ from drillstring_ros.config import Config
 from drillstring_ros.dynamics import state as slot
 from drillstring_ros.dynamics.bitrock import (
     DRILLING,
-    STALLED,
     BitLaw,
     consistent_rop,
     mean_wob,
@@ -39,6 +37,7 @@ from drillstring_ros.dynamics.integrator import (
     run_steps,
     step_operators,
 )
+from drillstring_ros.dynamics.solver import SolverError, SolverStats, record_sample
 from drillstring_ros.dynamics.top_drive import TORQUE, drive_params, drive_state
 from drillstring_ros.model.assembly import unit_geometric_stiffness
 from drillstring_ros.model.dofs import TX, U, dof, field
@@ -49,27 +48,6 @@ MAX_HALVINGS = 4
 _NO_PROFILE = np.empty(0)
 _NO_PROFILE.flags.writeable = False
 _NO_DRIVE = np.empty(0)  # the kinematic drive has no state of its own
-
-
-class SolverError(RuntimeError):
-    """A step did not converge even with step halving; the simulator kept its last good state."""
-
-
-@dataclass(frozen=True)
-class SolverStats:
-    """Counters of the integrator since the last reset."""
-
-    steps: int
-    iterations: int
-    last_iterations: int
-    max_iterations: int
-    halvings: int
-    wall_time: float  # s spent in step()
-
-    @property
-    def mean_iterations(self) -> float:
-        """Mean fixed-point iterations per step."""
-        return self.iterations / self.steps if self.steps else 0.0
 
 
 class Simulator:
@@ -232,15 +210,7 @@ class Simulator:
     @property
     def stats(self) -> SolverStats:
         """Integrator counters since the last reset."""
-        n = self._counters
-        return SolverStats(
-            int(n[slot.STEPS]),
-            int(n[slot.ITERATIONS]),
-            int(n[slot.LAST_ITERATIONS]),
-            int(n[slot.MAX_ITERATIONS]),
-            int(n[slot.HALVINGS]),
-            self._wall,
-        )
+        return SolverStats.of(self._counters, self._wall)
 
     def reset(
         self,
@@ -426,22 +396,5 @@ class Simulator:
 
     def _sample(self, row: list, contact: np.ndarray, y, z, radial) -> Sample:
         """The sample of a record row (``integrator.N_RECORD`` values) and its contact flags."""
-        return Sample(
-            time=row[slot.TIME],
-            bit_speed=row[RECORD_BIT_SPEED],
-            rop=row[RECORD_ROP],
-            wob=row[slot.WOB],
-            torque=row[slot.TOB],
-            depth=row[slot.HOLE] - self._hole0,
-            on_bottom=row[slot.BIT_CONTACT] > 0.5,
-            top_speed=row[slot.TOP_SPEED],
-            top_setpoint=row[slot.SETPOINT],
-            top_torque=float(row[RECORD_TOP_TORQUE]),
-            hook_load=self._hook_load_at(row[slot.STATIC_WOB]),
-            lateral_y=y,
-            lateral_z=z,
-            radial=radial,
-            contact=contact,
-            iterations=int(row[RECORD_ITERATIONS]),
-            stalled=row[slot.BIT_CONTACT] == STALLED,
-        )
+        hook_load = self._hook_load_at(row[slot.STATIC_WOB])
+        return record_sample(row, contact, y, z, radial, self._hole0, hook_load)

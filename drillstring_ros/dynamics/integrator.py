@@ -301,6 +301,17 @@ def bit_velocity(bit_modes, v):
     return axial, rotation
 
 
+@njit(cache=True)
+def record_state(row, state, counters, bit_modes, v, drive):
+    """Write the record of the current state into ``row`` (``N_RECORD`` values): the state
+    slots, the bit velocity of ``v``, the published top torque (the drive's when it has a state)
+    and the last step's iterations."""
+    row[:N_STATE] = state
+    row[RECORD_ROP], row[RECORD_BIT_SPEED] = bit_velocity(bit_modes, v)
+    row[RECORD_TOP_TORQUE] = drive[TORQUE] if drive.size > 0 else state[TOP_TORQUE]
+    row[RECORD_ITERATIONS] = counters[LAST_ITERATIONS]
+
+
 @njit(cache=True, nogil=True)
 def run_periods(
     n_periods,
@@ -372,11 +383,7 @@ def run_periods(
         )
         if done < period_steps:
             return p, done
-        row = record[p]
-        row[:N_STATE] = state
-        row[RECORD_ROP], row[RECORD_BIT_SPEED] = bit_velocity(bit_modes, v)
-        row[RECORD_TOP_TORQUE] = drive[TORQUE] if drive.size > 0 else state[TOP_TORQUE]
-        row[RECORD_ITERATIONS] = counters[LAST_ITERATIONS]
+        record_state(record[p], state, counters, bit_modes, v, drive)
         touched[p] = touching
     return n_periods, 0
 

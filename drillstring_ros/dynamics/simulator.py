@@ -24,21 +24,17 @@ from drillstring_ros.dynamics.initial_state import lateral_coordinates
 from drillstring_ros.dynamics.integrator import (
     AXIAL,
     N_RECORD,
-    RECORD_BIT_SPEED,
-    RECORD_ITERATIONS,
-    RECORD_ROP,
-    RECORD_TOP_TORQUE,
     ROTATION,
     StepOperators,
-    bit_velocity,
     bordered_solve,
     family_blocks,
+    record_state,
     run_periods,
     run_steps,
     step_operators,
 )
 from drillstring_ros.dynamics.solver import SolverError, SolverStats, record_sample
-from drillstring_ros.dynamics.top_drive import TORQUE, drive_params, drive_state
+from drillstring_ros.dynamics.top_drive import drive_params, drive_state
 from drillstring_ros.model.assembly import unit_geometric_stiffness
 from drillstring_ros.model.dofs import TX, U, dof, field
 from drillstring_ros.model.modal import modal_analysis
@@ -387,12 +383,9 @@ class Simulator:
             radial = np.hypot(y, z)
         else:
             y = z = radial = _NO_PROFILE
-        row = st.tolist() + [0.0] * (N_RECORD - slot.N_STATE)
-        row[RECORD_ROP], row[RECORD_BIT_SPEED] = bit_velocity(self._bit_modes, self._v)
-        drive = self._drive
-        row[RECORD_TOP_TORQUE] = st[slot.TOP_TORQUE] if drive is _NO_DRIVE else drive[TORQUE]
-        row[RECORD_ITERATIONS] = self._counters[slot.LAST_ITERATIONS]
-        return self._sample(row, self._touching.copy(), y, z, radial)
+        row = np.zeros(N_RECORD)
+        record_state(row, st, self._counters, self._bit_modes, self._v, self._drive)
+        return self._sample(row.tolist(), self._touching.copy(), y, z, radial)
 
     def _sample(self, row: list, contact: np.ndarray, y, z, radial) -> Sample:
         """The sample of a record row (``integrator.N_RECORD`` values) and its contact flags."""

@@ -97,6 +97,16 @@ SPECS: tuple[ParamSpec, ...] = (
         1000.0,
     ),
     ParamSpec(
+        'thread_priority',
+        int,
+        50,
+        'SCHED_FIFO priority of the stepping thread while it paces (real_time_factor > 0 and '
+        'on schedule; 0 = ordinary scheduling; refused without CAP_SYS_NICE or an rtprio '
+        'limit).',
+        0,
+        99,
+    ),
+    ParamSpec(
         'delta',
         float,
         None,

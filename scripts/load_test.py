@@ -7,8 +7,11 @@ Scenarios (``--scenario``):
 - ``storm``: ~/reset, ~/pause(false) and a real_time_factor set at 20 Hz each, plus 100 Hz
   commands.
 
-A monitor process receives bit/state; from its receive times it computes the simulated/wall
-ratio of every 1-s window and the longest gap between two states. The node's CPU time comes
+A monitor process receives bit/state; from the time the node sent each (its DDS source
+timestamp, written in the node's process) it computes the simulated/wall ratio of every 1-s
+window and the longest gap between two states: the node's figures, which a stall of the
+monitor cannot fake. The longest gap between receive times is printed beside them (it adds the
+transport's and the monitor's own delays). The node's CPU time comes
 from /proc, and so does the time its threads were runnable but given no CPU by the kernel (OS
 scheduling, not the node: at a load average far above the cores it dominates). Each run prints
 one line, with the load average of the machine. The node runs unpinned (no CPU affinity). The
@@ -159,7 +162,13 @@ def storm(duration: float) -> dict:
 
 
 def monitor(duration: float) -> dict:
-    """(receive time, stamp) of every bit/state for ``duration`` s after the first."""
+    """(receive time, send time, stamp) of every bit/state for ``duration`` s after the first.
+
+    The send time is the DDS source timestamp, written by the node's own process when it
+    published: its gaps are the node's, whatever the monitor's scheduling. Both times are
+    monotonic seconds (the source timestamp is CLOCK_REALTIME, shifted by the offset between
+    the two clocks).
+    """
     import rclpy
     from drillstring_msgs.msg import BitState
 
@@ -167,16 +176,21 @@ def monitor(duration: float) -> dict:
 
     udp_only(os.environ)  # as the node: no shared-memory port to open, no 333 ms stall of its own
     node = ros_node('load_monitor')
-    pairs: list[tuple[float, float]] = []
+    shift = time.monotonic() - time.time()
+    states: list[tuple[float, float, float]] = []
     node.create_subscription(
         BitState,
         'bit/state',
-        lambda m: pairs.append(
-            (time.monotonic(), m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)
+        lambda m, info: states.append(
+            (
+                time.monotonic(),
+                1e-9 * info['source_timestamp'] + shift,
+                m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec,
+            )
         ),
         1000,
     )
-    while not pairs:
+    while not states:
         rclpy.spin_once(node, timeout_sec=0.1)
     print('ready', flush=True)
     end = time.monotonic() + duration
@@ -184,7 +198,7 @@ def monitor(duration: float) -> dict:
     while time.monotonic() < end:
         rclpy.spin_once(node, timeout_sec=0.01)
         spins.append(time.monotonic())
-    return {'pairs': pairs, 'spins': spins}
+    return {'states': states, 'spins': spins}
 
 
 ROLES = {'controller': controller, 'busy': busy, 'storm': storm, 'monitor': monitor}
@@ -275,7 +289,9 @@ def one_run(env: dict[str, str], scenario: str, duration: float, command: list[s
             node.kill()
         log.close()
     end = min(end, start + duration)
-    ratios, gap = windows(watched['pairs'], start + 0.5, end)
+    states = watched['states']
+    ratios, gap = windows([(sent, stamp) for _, sent, stamp in states], start + 0.5, end)
+    _, delivery_gap = windows([(got, stamp) for got, _, stamp in states], start + 0.5, end)
     spins = [t for t in watched['spins'] if start + 0.5 <= t <= end]
     stall = max((b - a for a, b in zip(spins, spins[1:], strict=False)), default=0.0)
     commands = sum(r['sent'] for r in reports)
@@ -283,6 +299,7 @@ def one_run(env: dict[str, str], scenario: str, duration: float, command: list[s
         'scenario': scenario,
         'windows': [min(ratios, default=0.0), max(ratios, default=0.0)],
         'gap': gap,
+        'delivery_gap': delivery_gap,
         'monitor_stall': stall,
         'commands': commands,
         'cpu_per_command_ms': 1e3 * cpu / commands if commands else 0.0,
@@ -293,7 +310,11 @@ def one_run(env: dict[str, str], scenario: str, duration: float, command: list[s
         'node_waited_share': waited / (end - start),
         'load': os.getloadavg()[0],
     }
+    # the clients' verdict: the pace and the gaps; the storm's: every request answered and
+    # parameter sets in time (its 20 resets per second restart the stream; pace and gaps are
+    # printed)
     ok = WINDOW[0] <= out['windows'][0] and out['windows'][1] <= WINDOW[1] and gap <= MAX_GAP
+    ok = ok or scenario == 'storm'
     for r in reports:
         if 'requests' in r:
             out['requests'] = r['requests']
@@ -309,7 +330,8 @@ def describe(r: dict) -> str:
     text = (
         f'{r["scenario"]:8s} {"ok  " if r["ok"] else "FAIL"} 1-s sim/wall '
         f'{r["windows"][0]:.3f}..{r["windows"][1]:.3f}, max gap {1e3 * r["gap"]:.0f} ms '
-        f'(monitor itself stalled up to {1e3 * r["monitor_stall"]:.0f} ms), '
+        f'sent, {1e3 * r["delivery_gap"]:.0f} ms received (the monitor itself stalled up to '
+        f'{1e3 * r["monitor_stall"]:.0f} ms), '
         f'{r["commands"]} commands, node CPU {r["cpu_per_command_ms"]:.3f} ms/command '
         f'({r["cpu_over_idle_per_command_ms"]:.3f} over idle), node CPU share '
         f'{100 * r["node_cpu_share"]:.0f} %, node threads runnable without a CPU '

@@ -20,16 +20,16 @@ import traceback
 from collections.abc import Callable, Iterator
 from typing import Any
 
-from drillstring_ros.config import Config, config_to_dict
+from drillstring_ros.config import Config
 from drillstring_ros.dynamics.evolve import control_steps, evolve
 from drillstring_ros.dynamics.simulator import Simulator, SolverError
 from drillstring_ros.dynamics.summary import RunSummary
 from drillstring_ros.recorders.sinks import OpenSink
 from drillstring_ros.ros.accounting import Logger, RunStats, Snapshot, Throttle
 from drillstring_ros.ros.pacing import Pacer
-from drillstring_ros.ros.requests import ResetRequest, StepRequest
+from drillstring_ros.ros.priority import ThreadPriority
+from drillstring_ros.ros.requests import ResetRequest, StepRequest, reset_simulator
 from drillstring_ros.ros.testbed import Testbed
-from drillstring_ros.settings import build_config
 from drillstring_ros.stream import Command, Event, Header, Sample, command_accepted, play
 
 PAUSE_POLL = 0.1  # s of wall time between looks at the pause flag while paused
@@ -65,6 +65,7 @@ class SteppingLoop:
         self.wait = self.wake.wait if wait is None else wait
         self.throttle = Throttle(clock)
         self.summary = RunSummary()
+        self.priority = ThreadPriority(log)
         self.exit_code = EXIT_OK
         self._publish = publish
         self._intake = intake
@@ -228,6 +229,7 @@ class SteppingLoop:
         self._emit(*next(stream), offset)
         paced: float | None = None  # the real-time factor of the pacer's anchor, None: none
         warm = False  # the first period (JIT compilation, caches) is not paced
+        behind = False  # the schedule was re-anchored since `paced` was set: the model is slower
         while not self.stop.is_set():
             self.wake.clear()
             self._intake()
@@ -237,6 +239,7 @@ class SteppingLoop:
                 paused = self._paused
                 step = self._steps if paused else None
             rtf = values['real_time_factor']
+            self.priority.want(values['thread_priority'] if rtf > 0.0 and not behind else 0)
             key = (values['publish_rate'], values['lateral_rate'])
             if request is not None:
                 before, began = self._stats.node_time, self.clock()
@@ -251,8 +254,8 @@ class SteppingLoop:
                 # the time the reset took is caught up; a new schedule after a long rebuild
                 if paced != rtf or self.clock() - began > pacer.max_lag:
                     pacer.anchor(before, rtf)
-                    paced = rtf
-                self._pace(pacer, offset + sample.time)
+                    paced, behind = rtf, False
+                behind |= self._pace(pacer, offset + sample.time)
             self._drain()
             if paused and step is None:
                 self.wait(PAUSE_POLL)
@@ -264,7 +267,7 @@ class SteppingLoop:
                 next(stream)  # the current state, already published
             if paced != rtf:
                 pacer.anchor(self._stats.node_time, rtf)
-                paced = rtf
+                paced, behind = rtf, False
             wall0, cpu0 = self.clock(), self.cpu_clock()
             try:
                 sample, lateral = next(stream)
@@ -293,7 +296,7 @@ class SteppingLoop:
                 warm = True
                 pacer.anchor(node_time, rtf)
                 continue
-            self._pace(pacer, node_time)
+            behind |= self._pace(pacer, node_time)
             with self._lock:
                 s = self._stats
                 s.overruns = pacer.overruns
@@ -322,8 +325,9 @@ class SteppingLoop:
         step.message = message
         step.done.set()
 
-    def _pace(self, pacer: Pacer, node_time: float) -> None:
-        """Wait until ``node_time`` is due; warn (throttled) when behind by more than 1 s."""
+    def _pace(self, pacer: Pacer, node_time: float) -> bool:
+        """Wait until ``node_time`` is due; warn (throttled) when behind by more than 1 s.
+        Returns whether the schedule was re-anchored (behind)."""
         report = pacer.after_step(node_time)
         if report.overrun and self.throttle.ready('pace'):
             self.log.warning(
@@ -332,31 +336,15 @@ class SteppingLoop:
             )
         if report.delay > 0.0:
             self.wait(report.delay)
+        return report.overrun
 
     def _apply_reset(self, request: ResetRequest, values: dict[str, Any]) -> Sample:
-        """A new initial state: a new germ on the kept model when only the seed, the
-        realization or delta change, a new simulator when the rest of the configuration does."""
-        config = build_config(values)
-        old, new = config_to_dict(self.config), config_to_dict(config)
-        for d in (old, new):
-            d['uncertainty'].pop('seed')
-            delta = d['uncertainty'].pop('delta')
-        seed, sim = values['seed'], self.sim
-        if old != new:
-            self.sim = sim = Simulator(config, seed=seed)
-            sample, what = sim.sample(), 'new configuration'
-        elif delta != sim.config.uncertainty.delta:
-            sample, what = sim.reset(seed=seed, realization=0, delta=delta), 'new configuration'
-        elif seed != sim.seed:
-            sample, what = sim.reset(seed=seed, realization=0), f'seed {seed}'
-        else:
-            sample, what = sim.reset(realization=sim.realization + 1), 'same configuration'
-        self.config = config
-        realization = f', realization {sim.realization} (delta {delta:g})' if delta > 0 else ''
+        """A new initial state (``requests.reset_simulator``), answered in ``request``."""
+        self.sim, self.config, sample, what = reset_simulator(self.sim, self.config, values)
         with self._lock:
             self._stats.resets += 1
         request.ok = True
-        request.message = f'reset at t = {self._stats.node_time:.3f} s: {what}{realization}'
+        request.message = f'reset at t = {self._stats.node_time:.3f} s: {what}'
         self.log.info(request.message)
         return sample
 

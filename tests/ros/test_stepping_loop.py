@@ -7,8 +7,12 @@ to wait, so every wall-clock figure below is a closed form of the real-time fact
 from __future__ import annotations
 
 import dataclasses
+import json
 import logging
 import math
+import os
+import subprocess
+import sys
 import threading
 
 import numpy as np
@@ -49,6 +53,19 @@ class FakeTime:
         return False
 
 
+class WantedPriority:
+    """Records the scheduling the loop asks for (the test process keeps its own)."""
+
+    def __init__(self, run: Run) -> None:
+        self.run = run
+
+    def want(self, priority: int) -> None:
+        changes = self.run.priorities
+        if not changes or changes[-1][1] != priority:
+            t = self.run.published[-1][0] if self.run.published else 0.0
+            changes.append((round(t, 6), priority))
+
+
 class Run:
     """A loop on the default scenario with a fake clock; ``published`` holds (node time, fake
     wall time, sample, lateral) of every sample."""
@@ -74,6 +91,8 @@ class Run:
             intake=intake,
         )
         self.loop.testbed.publish_metrics = self.metrics.append
+        self.priorities: list[tuple[float, int]] = []  # (node time, priority) of every change
+        self.loop.priority = WantedPriority(self)
 
     def _publish(self, sample, lateral: bool) -> None:
         self.published.append((sample.time, self.time.now, sample, lateral))
@@ -113,6 +132,59 @@ def test_free_running_never_waits():
     run = Run(real_time_factor=0.0, duration=0.5)
     run.run()
     assert np.all(walls(run) == walls(run)[0])
+
+
+def test_the_stepping_thread_asks_for_its_priority_only_while_it_paces_on_schedule():
+    run = Run(duration=4.0, thread_priority=40)
+    at = run.time.at  # wall-clock seconds from now
+    at(0.5, lambda: setattr(run.time, 'now', run.time.now + 2.0))  # 2 s lost: behind
+    at(3.0, lambda: run.loop.update({'real_time_factor': 2.0}))  # a new schedule
+    at(3.5, lambda: run.loop.update({'thread_priority': 0}))
+    at(4.0, lambda: run.loop.update({'thread_priority': 30}))
+    at(4.25, lambda: run.loop.update({'real_time_factor': 0.0}))  # free running
+    run.run()
+    assert [p for _, p in run.priorities] == [40, 0, 40, 0, 30, 0]
+    # at the simulated times of the changes (the 2 s jump falls at 0.5 s, the factor 2 halves
+    # the wall time of the rest), within the periods a change waits to be seen (the first
+    # period is not paced, the wait that runs a change ends the period before the next look)
+    expected = [0.0, 0.5, 1.0, 2.0, 3.0, 3.5]
+    np.testing.assert_allclose([t for t, _ in run.priorities], expected, atol=4 * PERIOD)
+    assert len(run.published) == 401
+
+
+PRIORITY_PROBE = """
+import json, logging, os, sys, threading
+from drillstring_ros.ros.priority import ThreadPriority, process_threads
+logging.basicConfig(level=logging.INFO, stream=sys.stderr, format='%(message)s')
+started, done = threading.Event(), threading.Event()
+worker = threading.Thread(target=lambda: (started.set(), done.wait()))
+worker.start()
+started.wait()
+def policies():  # the policies of the threads (this one, the worker, the libraries' own)
+    return sorted({os.sched_getscheduler(tid) for tid in process_threads()})
+wanted = ThreadPriority(logging.getLogger('probe'))
+out = {}
+for priority in (10, 10, 0):
+    wanted.want(priority)
+    out.setdefault(str(priority), []).append([wanted.applied, policies()])
+done.set()
+print(json.dumps(out))
+"""
+
+
+def test_thread_priority_applies_to_every_thread_of_the_process_or_is_refused_in_one_line():
+    proc = subprocess.run(
+        [sys.executable, '-c', PRIORITY_PROBE], capture_output=True, text=True, timeout=60
+    )
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    other, fifo = os.SCHED_OTHER, os.SCHED_FIFO
+    assert out['0'] == [[0, [other]]]
+    if out['10'][0][0] == 10:  # permitted (root, CAP_SYS_NICE or an rtprio limit)
+        assert out['10'] == [[10, [fifo]]] * 2 and proc.stderr == ''
+    else:
+        assert out['10'] == [[0, [other]]] * 2
+        assert proc.stderr.count('\n') == 1 and 'thread_priority 10 not applied' in proc.stderr
 
 
 def test_a_reset_storm_never_runs_ahead_of_wall_time_and_stamps_stay_monotonic():

@@ -100,7 +100,7 @@ SPECS: tuple[ParamSpec, ...] = (
         'thread_priority',
         int,
         50,
-        'SCHED_FIFO priority of the stepping thread while it paces (real_time_factor > 0 and '
+        "SCHED_FIFO priority of the node's threads while it paces (real_time_factor > 0 and "
         'on schedule; 0 = ordinary scheduling; refused without CAP_SYS_NICE or an rtprio '
         'limit).',
         0,

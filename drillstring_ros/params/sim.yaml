@@ -12,7 +12,7 @@
     publish_rate: 100.0       # Hz: control period and bit/state, top_drive/state, /clock
     lateral_rate: 10.0        # Hz of simulated time, drillstring/lateral (0 = off)
     real_time_factor: 1.0     # 1 = wall-clock pace, 0 = as fast as possible
-    thread_priority: 50       # SCHED_FIFO priority of the stepping thread while paced, 0 = off
+    thread_priority: 50       # SCHED_FIFO priority of the node threads while paced, 0 = off
     delta: 0.0                # uncertainty.delta (applies at the next ~/reset)
     seed: 0                   # uncertainty.seed (applies at the next ~/reset)
     initial_top_speed: 5.215  # rad/s, operation.top_speed (applies at the next ~/reset)

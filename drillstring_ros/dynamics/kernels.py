@@ -32,11 +32,13 @@ def cache_path() -> str:
 
 
 def compile_kernels(config: Config) -> float:
-    """Compile (or load from the cache) the kernels a run of ``config`` uses, by one step of a
-    throwaway simulator; returns the wall time it took (s)."""
+    """Compile (or load from the cache) the kernels runs of ``config`` use, by one step of a
+    throwaway simulator (the node's, ``run_steps``) and two one-step periods (the offline runs',
+    ``run_periods``); returns the wall time it took (s)."""
     began = time.perf_counter()
     sim = Simulator(config)
     sim.step(sim.time + config.integrator.dt)
+    sim.periods(2, 1)
     return time.perf_counter() - began
 
 

@@ -38,5 +38,7 @@ def test_a_cold_cache_is_compiled_and_said_once_a_warm_one_says_nothing(
     assert len(compiling) == 1 and str(cache) in compiling[0], cold
     (seconds,) = [float(m.group(1)) for m in map(COMPILED.search, cold) if m]
     assert seconds > 0.0
-    assert sorted(cache.rglob('*.nbi'))  # the kernels are cached now
+    cached = {path.name.split('-')[0] for path in cache.rglob('*.nbi')}
+    # the kernels are cached now, the node's and those of `drillstring simulate`
+    assert {'integrator.run_steps', 'integrator.run_periods'} <= cached, cached
     assert not [line for line in warm if 'numba kernels' in line], warm

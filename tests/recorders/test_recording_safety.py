@@ -119,7 +119,11 @@ def test_a_second_process_on_the_same_path_is_refused_even_with_overwrite(tmp_pa
             second.open()
         second.close()
         assert '\n' not in str(refused.value) and str(path) in str(refused.value)
-        assert path.read_bytes() == before  # the refused open truncated nothing
+        # the refused open truncated nothing: what the holder had written is still there (the
+        # holder's recorder may append meanwhile: rerun's file sink writes from a thread of
+        # its own, seen to add bytes after `before` was read on a loaded machine)
+        after = path.read_bytes()
+        assert len(after) >= len(before) and after[: len(before)] == before
     finally:
         holder.stdin.close()
         tail = holder.stdout.read()

@@ -313,8 +313,8 @@ def one_run(env: dict[str, str], scenario: str, duration: float, command: list[s
     # the clients' verdict: the pace and the gaps; the storm's: every request answered and
     # parameter sets in time (its 20 resets per second restart the stream; pace and gaps are
     # printed)
-    ok = WINDOW[0] <= out['windows'][0] and out['windows'][1] <= WINDOW[1] and gap <= MAX_GAP
-    ok = ok or scenario == 'storm'
+    paced = WINDOW[0] <= out['windows'][0] and out['windows'][1] <= WINDOW[1]
+    ok = scenario == 'storm' or (paced and gap <= MAX_GAP)
     for r in reports:
         if 'requests' in r:
             out['requests'] = r['requests']

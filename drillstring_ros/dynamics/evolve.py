@@ -58,6 +58,72 @@ class LateralSchedule:
         self.due = max(self.due + self.period, t)
         return True
 
+    def periods_before(self, t: float, period: float) -> int | float:
+        """Control periods of ``period`` s after the sample at ``t`` up to and including the
+        next that carries a profile, or one fewer when that is within round-off (at least 1;
+        inf when none ever does)."""
+        if self.period == math.inf:
+            return math.inf
+        return max(1, math.ceil((self.due - self.slack - t) / period - 1e-6))
+
+
+class Periods:
+    """The stream of :func:`evolve` for a consumer that asks for several control periods at a
+    time: :meth:`advance` computes up to ``most`` of them in one compiled call
+    (``Simulator.periods``), ending early on a sample that carries a lateral profile. Only
+    those samples have their profiles, and only with ``profiles``. ``setpoint`` is called
+    before each call of :meth:`advance` (see :func:`evolve`)."""
+
+    def __init__(
+        self,
+        sim: Simulator,
+        publish_rate: float,
+        lateral_rate: float = 0.0,
+        setpoint: Callable[[], float | None] | None = None,
+        profiles: bool = True,
+    ) -> None:
+        self.sim = sim
+        self.steps = control_steps(sim.dt, publish_rate)
+        self.period = 1.0 / publish_rate
+        self.lateral = LateralSchedule(lateral_rate, publish_rate, sim.time)
+        self.setpoint = setpoint
+        self.profiles = profiles
+
+    def current(self) -> tuple[Sample, bool]:
+        """The sample of the current state (the first of the stream)."""
+        lateral = self.lateral(self.sim.time)
+        return self.sim.sample(self.profiles and lateral), lateral
+
+    def advance(self, most: int = 1) -> tuple[list[tuple[Sample, bool]], Exception | None]:
+        """The ``(sample, lateral)`` of each of up to ``most`` (>= 1) periods advanced, and
+        the SolverError that stopped the simulator (after those samples), else None.
+        ValueError, before any step, when the simulator refuses the setpoint."""
+        sim = self.sim
+        speed = self.setpoint() if self.setpoint is not None else None
+        if speed is not None:
+            sim.set_setpoint(speed)
+        n = most
+        if self.profiles:
+            n = min(most, self.lateral.periods_before(sim.time, self.period))
+        samples, error = sim.periods(n, self.steps)
+        out = [(sample, self.lateral(sample.time)) for sample in samples]
+        if out and out[-1][1] and self.profiles and error is None:
+            out[-1] = sim.sample(True), True
+        return out, error
+
+    def periods_until(self, until: float) -> int:
+        """Control periods from now whose end is at or before ``until`` (s, finite) to half a
+        step."""
+        sim = self.sim
+        end = until + 0.5 * sim.dt
+        start = sim.time
+        k = max(0, math.floor((end - start) / self.period))
+        while start + (k + 1) * self.period <= end:
+            k += 1
+        while k > 0 and start + k * self.period > end:
+            k -= 1
+        return k
+
 
 def evolve(
     sim: Simulator,
@@ -80,25 +146,13 @@ def evolve(
     ``profiles``. ValueError at the call (not at the first sample) when the control period is
     not a positive multiple of the simulator's dt, or ``ahead`` is given without them.
     """
-    steps = control_steps(sim.dt, publish_rate)
-    lateral = LateralSchedule(lateral_rate, publish_rate, sim.time)
     if ahead:
         if setpoint is not None or profiles or not math.isfinite(until):
             raise ValueError('ahead needs a finite until, no setpoint and no profiles')
-        return _samples_ahead(sim, 1.0 / publish_rate, steps, lateral, until)
+        return _samples_ahead(Periods(sim, publish_rate, lateral_rate, profiles=False), until)
+    control_steps(sim.dt, publish_rate)
+    lateral = LateralSchedule(lateral_rate, publish_rate, sim.time)
     return _samples(sim, 1.0 / publish_rate, lateral, until, setpoint, profiles)
-
-
-def _periods_until(start: float, period: float, dt: float, until: float) -> int:
-    """Number of control periods of ``period`` s from ``start`` whose end is at or before
-    ``until`` (s, finite) to half a step of ``dt``."""
-    end = until + 0.5 * dt
-    k = max(0, math.floor((end - start) / period))
-    while start + (k + 1) * period <= end:
-        k += 1
-    while k > 0 and start + k * period > end:
-        k -= 1
-    return k
 
 
 def _samples(
@@ -120,16 +174,12 @@ def _samples(
         yield sample, lateral(sample.time)
 
 
-def _samples_ahead(
-    sim: Simulator, period: float, steps: int, lateral: LateralSchedule, until: float
-) -> Iterator[tuple[Sample, bool]]:
-    sample = sim.sample(False)
-    yield sample, lateral(sample.time)
-    left = _periods_until(sim.time, period, sim.dt, until)
+def _samples_ahead(stream: Periods, until: float) -> Iterator[tuple[Sample, bool]]:
+    yield stream.current()
+    left = stream.periods_until(until)
     while left > 0:
-        samples, error = sim.periods(min(left, AHEAD_PERIODS), steps)
-        for sample in samples:
-            yield sample, lateral(sample.time)
+        samples, error = stream.advance(min(left, AHEAD_PERIODS))
+        yield from samples
         if error is not None:
             raise error
         left -= len(samples)

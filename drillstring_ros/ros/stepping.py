@@ -1,9 +1,10 @@
 """The node's stepping loop, without ROS: pacing, commands, pause, reset policy, accounting.
 
-One thread runs :meth:`SteppingLoop.run`. It iterates :func:`~drillstring_ros.dynamics.evolve.
-evolve` (the stream of ``drillstring simulate``: one sample per control period, the lateral
+One thread runs :meth:`SteppingLoop.run`. It advances a :class:`~drillstring_ros.dynamics.evolve.
+Periods` (the stream of ``drillstring simulate``: one sample per control period, the lateral
 profile by the same schedule), hands each sample to ``publish`` and the recorders, and waits as
-the real-time factor asks; ``intake`` takes the commands received at the start of each period.
+the real-time factor asks; ``intake`` takes the commands received at the start of each period
+(free running: of every ``FREE_PERIODS`` periods, computed in one compiled call).
 Other threads (the ROS callbacks) only call the small methods ``request_reset``, ``pause``,
 ``update``, ``record`` and ``snapshot``, which exchange values under a lock and never wait for
 the model. Wall time comes from ``clock`` and waits go through ``wait`` (a fake clock in tests).
@@ -17,11 +18,11 @@ import math
 import threading
 import time
 import traceback
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 from drillstring_ros.config import Config
-from drillstring_ros.dynamics.evolve import control_steps, evolve
+from drillstring_ros.dynamics.evolve import Periods, control_steps
 from drillstring_ros.dynamics.simulator import Simulator, SolverError
 from drillstring_ros.dynamics.summary import RunSummary
 from drillstring_ros.recorders.sinks import OpenSink
@@ -33,6 +34,7 @@ from drillstring_ros.ros.testbed import Testbed
 from drillstring_ros.stream import Command, Event, Header, Sample, command_accepted, play
 
 PAUSE_POLL = 0.1  # s of wall time between looks at the pause flag while paused
+FREE_PERIODS = 10  # control periods per compiled call when free running (real_time_factor 0)
 EXIT_OK, EXIT_SOLVER = 0, 1
 
 
@@ -204,11 +206,9 @@ class SteppingLoop:
             self.exit_code = EXIT_SOLVER
         self.stop.set()
 
-    def _stream(self, values: dict[str, Any]) -> Iterator[tuple[Sample, bool]]:
+    def _stream(self, values: dict[str, Any]) -> Periods:
         self.testbed.restart(values)
-        return evolve(
-            self.sim, values['publish_rate'], values['lateral_rate'], math.inf, self._take
-        )
+        return Periods(self.sim, values['publish_rate'], values['lateral_rate'], self._take)
 
     def _take(self) -> float | None:
         with self._lock:
@@ -226,7 +226,7 @@ class SteppingLoop:
         while self._held() and not self.stop.is_set():  # a paused start publishes nothing
             self._intake()
             self.wait(PAUSE_POLL)
-        self._emit(*next(stream), offset)
+        self._emit(*stream.current(), offset)
         paced: float | None = None  # the real-time factor of the pacer's anchor, None: none
         warm = False  # the first period (JIT compilation, caches) is not paced
         behind = False  # the schedule was re-anchored since `paced` was set: the model is slower
@@ -249,7 +249,7 @@ class SteppingLoop:
                     request.done.set()
                 offset = before + 1.0 / values['publish_rate'] - sample.time
                 stream_key, stream = key, self._stream(values)
-                self._emit(*next(stream), offset)
+                self._emit(*stream.current(), offset)
                 # the reset state is due one period after `before` on the running schedule, so
                 # the time the reset took is caught up; a new schedule after a long rebuild
                 if paced != rtf or self.clock() - began > pacer.max_lag:
@@ -264,25 +264,28 @@ class SteppingLoop:
             if key != stream_key:
                 control_steps(self.sim.dt, key[0])
                 stream_key, stream = key, self._stream(values)
-                next(stream)  # the current state, already published
+                stream.current()  # already published
             if paced != rtf:
                 pacer.anchor(self._stats.node_time, rtf)
                 paced, behind = rtf, False
+            most = 1 if rtf > 0.0 or step is not None else self._free_periods(values)
             wall0, cpu0 = self.clock(), self.cpu_clock()
             try:
-                sample, lateral = next(stream)
+                samples, error = stream.advance(most)
             except ValueError as exc:  # a setpoint the simulator refused; the period is redone
                 with self._lock:
                     self._stats.rejected += 1
                 if self.throttle.ready('setpoint'):
                     self.log.warning(f'setpoint refused by the simulator: {exc}')
-                stream = self._stream(values)
-                next(stream)
                 continue
             cost, step_cpu = self.clock() - wall0, self.cpu_clock() - cpu0
-            self._emit(sample, lateral, offset)
+            for sample, lateral in samples:
+                self._emit(sample, lateral, offset)
             with self._lock:
-                self._stats.account(cost, sample.iterations)
+                for sample, _ in samples:
+                    self._stats.account(cost / len(samples), sample.iterations)
+            if error is not None:
+                raise error
             node_time = offset + sample.time
             if 0.0 < values['duration'] <= node_time + 1e-9:
                 self.log.info(f'duration {values["duration"]} s reached')
@@ -300,10 +303,18 @@ class SteppingLoop:
             with self._lock:
                 s = self._stats
                 s.overruns = pacer.overruns
-                s.run_sim += 1.0 / values['publish_rate']
+                s.run_sim += len(samples) / values['publish_rate']
                 s.run_wall += self.clock() - wall0
                 s.run_cpu += self.cpu_clock() - cpu0
                 s.run_step_cpu += step_cpu
+
+    def _free_periods(self, values: dict[str, Any]) -> int:
+        """Periods of the next free-running call: ``FREE_PERIODS``, fewer to end at the
+        duration."""
+        if values['duration'] <= 0.0:
+            return FREE_PERIODS
+        left = (values['duration'] - self._stats.node_time) * values['publish_rate']
+        return max(1, min(FREE_PERIODS, math.ceil(left - 1e-6)))
 
     def _held(self) -> bool:
         with self._lock:

@@ -23,7 +23,7 @@ from drillstring_ros.dynamics.evolve import evolve
 from drillstring_ros.dynamics.metrics import SlidingMetrics
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.ros.accounting import WARN_PERIOD
-from drillstring_ros.ros.stepping import SteppingLoop
+from drillstring_ros.ros.stepping import FREE_PERIODS, SteppingLoop
 from drillstring_ros.settings import SPECS, config_defaults
 
 CONFIG = load_config()
@@ -110,18 +110,30 @@ def walls(run: Run) -> np.ndarray:
     return np.array([p[1] for p in run.published])
 
 
-def test_the_stream_is_that_of_evolve_and_paced_by_the_real_time_factor():
-    run = Run(real_time_factor=2.0, duration=1.0)
-    run.run()
-    offline = list(evolve(Simulator(CONFIG), RATE, 10.0, 1.0))
-    assert len(run.published) == len(offline) == 101
+PROFILES = ('lateral_y', 'lateral_z', 'radial')
+
+
+def assert_stream_of_evolve(run: Run, duration: float) -> None:
+    """The samples published are those of ``evolve`` bit for bit; the lateral profiles are
+    computed for the samples that carry one (those published on the lateral topic) only."""
+    offline = list(evolve(Simulator(CONFIG), RATE, 10.0, duration))
+    assert len(run.published) == len(offline) == round(duration * RATE) + 1
     for (_, _, sample, lateral), (expected, expected_lateral) in zip(
         run.published, offline, strict=True
     ):
+        assert lateral == expected_lateral
         for field in dataclasses.fields(sample):
             name = field.name
-            assert np.array_equal(getattr(sample, name), getattr(expected, name)), name
-        assert lateral == expected_lateral
+            if name in PROFILES and not lateral:
+                assert getattr(sample, name).size == 0, name
+            else:
+                assert np.array_equal(getattr(sample, name), getattr(expected, name)), name
+
+
+def test_the_stream_is_that_of_evolve_and_paced_by_the_real_time_factor():
+    run = Run(real_time_factor=2.0, duration=1.0)
+    run.run()
+    assert_stream_of_evolve(run, 1.0)
     # after the unpaced first period, a sample is published as soon as computed, once the
     # previous one is due: (t_(k-1) - t_1) / 2 s after sample 1
     t, w = stamps(run), walls(run)
@@ -132,6 +144,32 @@ def test_free_running_never_waits():
     run = Run(real_time_factor=0.0, duration=0.5)
     run.run()
     assert np.all(walls(run) == walls(run)[0])
+
+
+@pytest.mark.parametrize('duration', [1.0, 0.57])
+def test_free_running_computes_the_same_stream_in_calls_of_several_periods(duration):
+    seen: list[float] = []  # node time when the intake runs
+
+    def intake() -> None:
+        seen.append(run.loop.snapshot().stats.node_time)
+        if len(seen) == 3:
+            run.loop.command(9.0)
+
+    run = Run(real_time_factor=0.0, duration=duration, intake=intake)
+    run.run()
+    calls = np.arange(0.0, duration, FREE_PERIODS / RATE)
+    np.testing.assert_allclose(seen, calls, atol=1e-9)  # once per call, the last one shorter
+    setpoints = np.array([p[2].top_setpoint for p in run.published])
+    t = stamps(run)
+    assert np.all(setpoints[t <= calls[2] + 1e-9] == CONFIG.operation.top_speed)
+    assert np.all(setpoints[t > calls[2] + 1e-9] == 9.0)  # from the call after the intake
+    assert run.loop.snapshot().stats.steps == round(duration * RATE)
+
+
+def test_free_running_publishes_the_stream_of_evolve():
+    run = Run(real_time_factor=0.0, duration=1.0)
+    run.run()
+    assert_stream_of_evolve(run, 1.0)
 
 
 def test_the_stepping_thread_asks_for_its_priority_only_while_it_paces_on_schedule():

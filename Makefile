@@ -105,9 +105,8 @@ $(STAMP_PKG): $(STAMP_MSGS) $(PKG_SOURCES)
 		|| { echo 'make setup: error: $(VENV)/lib/drillstring_ros/sim was not installed' >&2; exit 1; }
 	@echo '== drillstring_ros: compiling the numba kernels once (cached in the install)'
 	@cd /tmp && '$(VPY)' -c 'import drillstring_ros as ds; from drillstring_ros.dynamics.kernels \
-		import compile_kernels; compile_kernels(ds.load_config())'
-	@cd /tmp && '$(VPY)' -c 'import drillstring_ros as ds; from drillstring_ros.dynamics.batch \
-		import Batch; Batch([ds.Simulator(ds.load_config())]).advance(1)'
+		import compile_kernels; from drillstring_ros.dynamics.batch import Batch; \
+		compile_kernels(ds.load_config()); Batch([ds.Simulator(ds.load_config())]).advance(1)'
 	@touch '$@'
 
 # tf2_msgs for the tests (no wheel on PyPI; a ROS 2 install has it): built like drillstring_msgs

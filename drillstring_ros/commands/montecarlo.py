@@ -14,6 +14,7 @@ from pathlib import Path
 
 from drillstring_ros.config import load_config
 from drillstring_ros.studies.ensemble import RecordSpec
+from drillstring_ros.studies.workers import start_server
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -104,6 +105,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the analysis, write the files, print a short summary; returns the exit code.
 
     The arguments are checked by ``studies.montecarlo.run`` and ``RecordSpec`` (ValueError)."""
+    if args.scheduler is None and (args.workers or os.cpu_count() or 1) > 1:
+        start_server()  # the workers' imports run while this process starts up
     from drillstring_ros.studies import montecarlo, outputs  # the simulator stack only now
 
     # matplotlib is imported while the workers run, not after them

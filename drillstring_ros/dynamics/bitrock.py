@@ -38,7 +38,6 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
-from scipy.optimize import brentq
 
 from drillstring_ros.config import BitRock
 
@@ -51,6 +50,7 @@ STALLED = 2.0
 
 ROP_MAX = 0.05  # m/s, top of the scan for the drilling root (far above any rate of penetration)
 SCAN_RATIO = 1.25  # ratio of consecutive rop of the scan
+ROOT_RTOL = 1e-13  # relative precision of the initial rop of a random law
 SCAN_POINTS = 70  # down to ROP_MAX / 1.25^69 = 1e-8 m/s
 
 
@@ -303,8 +303,20 @@ def consistent_rop(law: BitLaw, wob: float, w: float) -> float:
     while lo > 1.0e-12:
         lo /= SCAN_RATIO
         if excess(lo) < 0.0:
-            return float(brentq(excess, lo, lo * SCAN_RATIO, xtol=1e-15, rtol=1e-13))
+            return bisect(excess, lo, lo * SCAN_RATIO, ROOT_RTOL)
     return rop_mean
+
+
+def bisect(f, lo: float, hi: float, rtol: float) -> float:
+    """The root of the increasing ``f`` in [lo, hi] (0 < lo, f(lo) < 0 <= f(hi)) to ``rtol``
+    relative, by bisection."""
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if f(mid) < 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
 
 
 def steady_state(bit_rock: BitRock, wob: float, speed: float) -> tuple[float, float]:

@@ -3,8 +3,8 @@
 numba caches each kernel (``cache=True``) in ``__pycache__`` beside its module or under
 ``NUMBA_CACHE_DIR``. A kernel is compiled (seconds each) when its cache index is missing, stale
 (its source changed) or of another numba version: the first start after an install that did
-not compile them (colcon; ``make setup`` does). ``run_steps``, which every step runs, stands
-for all of them.
+not compile them (colcon; ``make setup`` does). ``run_steps`` and ``run_periods``, which every
+run uses, stand for all of them.
 """
 
 from __future__ import annotations
@@ -16,12 +16,14 @@ from drillstring_ros.config import Config
 from drillstring_ros.dynamics import integrator
 from drillstring_ros.dynamics.simulator import Simulator
 
+KERNELS = (integrator.run_steps, integrator.run_periods)  # what a run of the node compiles
+
 
 def kernels_cached() -> bool:
     """Whether numba's cache holds the kernels for this source and numba version (numba's own
-    index check on ``run_steps``); True when numba's cache cannot be inspected."""
+    index check on each of ``KERNELS``); True when numba's cache cannot be inspected."""
     try:
-        return bool(integrator.run_steps._cache._cache_file._load_index())
+        return all(bool(k._cache._cache_file._load_index()) for k in KERNELS)
     except Exception:  # another numba's internals, caching disabled: nothing to say
         return True
 

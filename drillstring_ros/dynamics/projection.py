@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drillstring_ros.dynamics.element_forces import nodal_forces
+from drillstring_ros.dynamics.element_forces import CONTRACT, nodal_forces
 
 PAIR_TOLERANCE = 1e-12  # relative difference of the two planes' blocks left to round-off
 DIAGONAL_TOLERANCE = 1e-14  # off-diagonal entries of a diagonal block relative to its largest
@@ -107,7 +107,7 @@ def block_rows(blocks, idx, x):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=CONTRACT)
 def modal_forces_rows(q, v, acc, fam, tab, consts, wts, contact, flags, work, touching):
     """Reduced nonlinear forces (R, n) of the rows of q, v, acc; ``touching`` (R, n_nodes) is
     overwritten. ``fam`` the ``forces.ModalFamilies``, ``work`` its scratch arrays, as plain

@@ -8,6 +8,7 @@ scheduling rather than hold a core."""
 from __future__ import annotations
 
 import os
+import threading
 
 from drillstring_ros.ros.accounting import Logger
 
@@ -44,7 +45,10 @@ class ThreadPriority:
                 'node runs at ordinary priority'
             )
             return
+        caller = threading.get_native_id()
         for tid in process_threads():
+            if tid == caller:  # already set
+                continue
             try:
                 os.sched_setscheduler(tid, policy, param)
             except ProcessLookupError:  # a thread that ended meanwhile

@@ -26,7 +26,6 @@ import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
-from multiprocessing import forkserver, get_context
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -44,6 +43,7 @@ from drillstring_ros.studies.ensemble import (
     failed_summary,
     summarize,
 )
+from drillstring_ros.studies.workers import start_server
 
 if TYPE_CHECKING:
     from drillstring_ros.dynamics.batch import Batch
@@ -220,21 +220,6 @@ def _table_row(s: Summary) -> dict:
     return row
 
 
-def _start_forkserver() -> None:
-    """Start the fork server with Python's safe path: it starts as ``python -c``, which would
-    put the working directory first on its sys.path, so that a checkout's ``drillstring_ros``
-    (run from the repository root) would shadow the installed package in every worker."""
-    before = os.environ.get('PYTHONSAFEPATH')
-    os.environ['PYTHONSAFEPATH'] = '1'
-    try:
-        forkserver.ensure_running()
-    finally:
-        if before is None:
-            del os.environ['PYTHONSAFEPATH']
-        else:
-            os.environ['PYTHONSAFEPATH'] = before
-
-
 def _on_local_processes(
     batches: list[tuple[int, list[Task]]], workers: int
 ) -> Iterator[tuple[int, Summary]]:
@@ -248,9 +233,7 @@ def _on_local_processes(
         for first, batch in batches:
             yield from enumerate(run_batch(batch, rows), start=first)
         return
-    ctx = get_context('forkserver')
-    ctx.set_forkserver_preload(['drillstring_ros.dynamics.batch'])
-    _start_forkserver()  # it imports the simulator stack while the basis is computed
+    ctx = start_server()  # (at once when the command started it) imports while the basis is made
     model = with_delta(batches[0][1][0].config, 0.0, 0)
     pool = ProcessPoolExecutor(
         max_workers=workers,

@@ -75,7 +75,7 @@ def run_batch_steps(
     """
     a0, a1, beta, gamma, top_stiffness = coef  # NewmarkCoefficients
     bit_rows = np.ascontiguousarray(bit_modes.T)
-    PBt = np.ascontiguousarray(PB.T)
+    nq = Q.shape[1]
     new_touching = np.zeros(touching.shape, dtype=np.bool_)
     new_drive = drive.copy()
     for n in range(n_steps):
@@ -118,14 +118,31 @@ def run_batch_steps(
             act = np.flatnonzero(going)
             if act.size == 0:
                 break
-            qa = qk[act]
-            vk = a1 * (qa - q[act]) + vel_history[act]
-            ak = a0 * (qa - q[act] - dt * v[act]) - (0.5 / beta - 1.0) * a[act]
+            # the active rows' iterate, velocity and acceleration, in one pass
+            qa = np.empty((act.size, nq))
+            vk = np.empty((act.size, nq))
+            ak = np.empty((act.size, nq))
+            for i in range(act.size):
+                j = act[i]
+                for k in range(nq):
+                    dq = qk[j, k] - q[j, k]
+                    qa[i, k] = qk[j, k]
+                    vk[i, k] = a1 * dq + vel_history[j, k]
+                    ak[i, k] = a0 * (dq - dt * v[j, k]) - (0.5 / beta - 1.0) * a[j, k]
             nt = np.zeros((act.size, touching.shape[1]), dtype=np.bool_)
-            f = modal_forces_rows(qa, vk, ak, *force_args, nt)
-            rhs_a = history[act] + f
-            qf = block_rows(P_b, idx, rhs_a) + theta[act].reshape(-1, 1) * c  # no bit forces
-            bit_disp_free = qf @ bit_modes
+            rhs_a = modal_forces_rows(qa, vk, ak, *force_args, nt)
+            for i in range(act.size):
+                for k in range(nq):
+                    rhs_a[i, k] += history[act[i], k]
+            qf = block_rows(P_b, idx, rhs_a)  # then + theta c: without the bit forces
+            bit_disp_free = np.zeros((act.size, 2))
+            for i in range(act.size):
+                th = theta[act[i]]
+                for k in range(nq):
+                    x = qf[i, k] + th * c[k]
+                    qf[i, k] = x
+                    bit_disp_free[i, 0] += bit_modes[k, 0] * x
+                    bit_disp_free[i, 1] += bit_modes[k, 1] * x
             solved = np.zeros(act.size, dtype=np.bool_)
             for i in range(act.size):
                 j = act[i]
@@ -154,20 +171,21 @@ def run_batch_steps(
                     fp[j, 3], fp[j, 4], fp[j, 5] = wob, tob, wob_raw
                     bit_force[j, 0] = force_u
                     bit_force[j, ROTATION] = torque
-            q_new = qf + bit_force[act] @ PBt
             for i in range(act.size):
                 if not solved[i]:
                     continue
                 j = act[i]
                 r = live[j]
+                f_u, f_t = bit_force[j, 0], bit_force[j, ROTATION]
                 change = 0.0
                 scale = 0.0
-                for k in range(q_new.shape[1]):
-                    change += (q_new[i, k] - qk[j, k]) ** 2
-                    scale += (q_new[i, k] - q[j, k]) ** 2
+                for k in range(nq):
+                    x = qf[i, k] + PB[k, 0] * f_u + PB[k, ROTATION] * f_t
+                    change += (x - qk[j, k]) ** 2
+                    scale += (x - q[j, k]) ** 2
+                    qk[j, k] = x
                 change = np.sqrt(change)
                 scale = np.sqrt(scale) + 1e-300
-                qk[j] = q_new[i]
                 rhs[j] = rhs_a[i]
                 new_touching[r] = nt[i]
                 converged, fp[j, 6], unmeasured[j] = accepted(

@@ -185,6 +185,10 @@ def run_steps(
     new_touching = np.zeros(touching.size, dtype=np.bool_)
     bit_force = np.zeros(2)
     new_drive = drive.copy()
+    nq = q.size
+    vk = np.empty(nq)  # the iterate's velocity, acceleration and right-hand side (loops below
+    ak = np.empty(nq)  # fill them in one pass each, without temporaries)
+    rhs = np.empty(nq)
     for n in range(n_steps):
         new_speed, wob0, theta = begin_step(
             state, drive, new_drive, drive_params, max_accel, wob_rate, dt
@@ -202,19 +206,27 @@ def run_steps(
         tob = 0.0
         wob_raw = 0.0
         converged = False
-        rhs = history
         iters = 0
         last_change = 0.0
         contraction = state[CONTRACTION]
         unmeasured = counters[UNMEASURED_STEPS]
         for it in range(max_iter):
             iters = it + 1
-            vk = a1 * (qk - q) + vel_history
-            ak = a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
+            for i in range(nq):
+                dq = qk[i] - q[i]
+                vk[i] = a1 * dq + vel_history[i]
+                ak[i] = a0 * (dq - dt * v[i]) - (0.5 / beta - 1.0) * a[i]
             f = modal_forces(qk, vk, ak, *force_args, new_touching)
-            rhs = history + f
-            q_free = block_matvec(P_b, idx, rhs) + c * theta  # without the bit forces
-            bit_disp_free = bit_rows @ q_free
+            for i in range(nq):
+                rhs[i] = history[i] + f[i]
+            q_free = block_matvec(P_b, idx, rhs)
+            d0 = d1 = 0.0
+            for i in range(nq):
+                x = q_free[i] + c[i] * theta
+                q_free[i] = x
+                d0 += bit_rows[0, i] * x
+                d1 += bit_rows[1, i] * x
+            bit_disp_free = np.array((d0, d1))
             bit_speed_free = a1 * (bit_disp_free - bit_disp_start) + bit_vel_history
             ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = _bit_forces(
                 bit_speed_free,
@@ -237,10 +249,14 @@ def run_steps(
             wob_guess = wob_next
             bit_force[AXIAL] = force_u
             bit_force[ROTATION] = torque
-            q_new = q_free + PB @ bit_force
-            change = np.sqrt(np.sum((q_new - qk) ** 2))
-            scale = np.sqrt(np.sum((q_new - q) ** 2)) + 1e-300
-            qk = q_new
+            change = scale = 0.0
+            for i in range(nq):
+                x = q_free[i] + PB[i, AXIAL] * force_u + PB[i, ROTATION] * torque
+                change += (x - qk[i]) ** 2
+                scale += (x - q[i]) ** 2
+                qk[i] = x
+            change = np.sqrt(change)
+            scale = np.sqrt(scale) + 1e-300
             converged, contraction, unmeasured = accepted(
                 it,
                 change,

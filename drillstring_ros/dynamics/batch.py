@@ -12,9 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from drillstring_ros.dynamics import state as slot
+from drillstring_ros.dynamics.batch_record import (
+    FLAGS,
+    SIGNALS,
+    record_signals,
+    run_batch_samples,
+)
 from drillstring_ros.dynamics.batch_steps import run_batch_steps
-from drillstring_ros.dynamics.bitrock import STALLED
-from drillstring_ros.dynamics.integrator import AXIAL, ROTATION
 from drillstring_ros.dynamics.simulator import Simulator, SolverError
 
 _ROWS = ('_q', '_v', '_a', '_st', '_counters', '_touching', '_drive')
@@ -66,10 +70,7 @@ class Batch:
 
     def advance(self, n_steps: int) -> None:
         """Advance every running row by ``n_steps`` steps of dt."""
-        st = self.rows['_st']
-        running = ~self.failed
-        if np.any(st[running, slot.STATIC_WOB] != st[running, slot.WOB_SETPOINT]):
-            raise ValueError('a batch steps at a constant WOB setpoint')
+        self._check_constant_wob()
         if self._args is None:
             self._args = self._kernel_args()
         sim = self.sims[0]
@@ -82,7 +83,7 @@ class Batch:
                 rows['_q'],
                 rows['_v'],
                 rows['_a'],
-                st,
+                rows['_st'],
                 rows['_counters'],
                 rows['_touching'],
                 rows['_drive'],
@@ -94,6 +95,14 @@ class Batch:
                 self._recover(r)
             if done == 0:
                 break
+
+    def _check_constant_wob(self) -> None:
+        """ValueError unless every running row is at its WOB setpoint (batches step at a
+        constant WOB: the stiffness of the static state is the first simulator's)."""
+        st = self.rows['_st']
+        running = ~self.failed
+        if np.any(st[running, slot.STATIC_WOB] != st[running, slot.WOB_SETPOINT]):
+            raise ValueError('a batch steps at a constant WOB setpoint')
 
     def _kernel_args(self) -> tuple:
         """The arguments of ``run_batch_steps`` after the rows: the model's (the first
@@ -131,18 +140,53 @@ class Batch:
     def signals(self, node: int) -> dict[str, np.ndarray]:
         """The recorded signals of every row now (R,): bit speed (rad/s), ROP (m/s), WOB (N),
         TOB (N m), depth (m), radial displacement of ``node`` (m), on bottom, stalled."""
+        return {name: values[:, 0] for name, values in self.record(1, 0, node).items()}
+
+    def record(self, n_samples: int, sample_steps: int, node: int) -> dict[str, np.ndarray]:
+        """The signals (``signals``) of every row now and after each of n_samples - 1 periods
+        of ``sample_steps`` steps of dt, as (R, n_samples) arrays, in compiled calls
+        (``batch_record.run_batch_samples``); a failed row's record repeats its last good
+        state."""
         sim = self.sims[0]
-        st = self.rows['_st']
-        q = self.rows['_q']
-        bit = self.rows['_v'] @ sim._bit_modes
+        rows = self.rows
+        out = np.empty((len(SIGNALS), len(self.sims), n_samples))
         hole0 = np.array([s._hole0 for s in self.sims])
+        node_v = np.ascontiguousarray(sim.forces.node_v[node])
+        node_w = np.ascontiguousarray(sim.forces.node_w[node])
+        signal_args = (rows['_q'], rows['_v'], rows['_st'], sim._bit_modes, hole0, node_v, node_w)
+        self._check_constant_wob()
+        k = 0
+        while k < n_samples:
+            if k:
+                before = self.failed.copy()
+                if self._args is None:
+                    self._args = self._kernel_args()
+                k, done = run_batch_samples(
+                    k,
+                    sample_steps,
+                    out,
+                    hole0,
+                    node_v,
+                    node_w,
+                    sim.dt,
+                    rows['_q'],
+                    rows['_v'],
+                    rows['_a'],
+                    rows['_st'],
+                    rows['_counters'],
+                    rows['_touching'],
+                    rows['_drive'],
+                    self.failed,
+                    *self._args,
+                )
+                if k == n_samples:
+                    break
+                for r in np.flatnonzero(self.failed & ~before):  # within sample k's steps
+                    self._recover(r)
+                self.advance(sample_steps - done)
+            record_signals(out, k, *signal_args)
+            k += 1
         return {
-            'bit_speed': bit[:, ROTATION],
-            'rop': bit[:, AXIAL],
-            'wob': st[:, slot.WOB].copy(),
-            'torque': st[:, slot.TOB].copy(),
-            'depth': st[:, slot.HOLE] - hole0,
-            'radial': np.hypot(q @ sim.forces.node_v[node], q @ sim.forces.node_w[node]),
-            'on_bottom': st[:, slot.BIT_CONTACT] > 0.5,
-            'stalled': st[:, slot.BIT_CONTACT] == STALLED,
+            name: values.astype(bool) if name in FLAGS else values
+            for name, values in zip(SIGNALS, out, strict=True)
         }

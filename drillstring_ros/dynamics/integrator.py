@@ -39,11 +39,8 @@ from drillstring_ros.dynamics.state import (
     BIT_SPEED_GUESS,
     CONTRACTION,
     HOLE,
-    LAST_ITERATIONS,
     LAST_RAW_WOB,
     MEAN_WOB_GUESS,
-    N_STATE,
-    TOP_TORQUE,
     UNMEASURED_STEPS,
 )
 from drillstring_ros.dynamics.step_parts import (
@@ -54,14 +51,6 @@ from drillstring_ros.dynamics.step_parts import (
     begin_step,
     commit_step,
 )
-from drillstring_ros.dynamics.top_drive import TORQUE
-
-# Columns of a record of ``run_periods``: the state vector, then these.
-RECORD_ROP = N_STATE + AXIAL  # axial bit speed, m/s
-RECORD_BIT_SPEED = N_STATE + ROTATION  # bit rotation speed, rad/s
-RECORD_TOP_TORQUE = N_STATE + 2  # published top-drive torque, N m
-RECORD_ITERATIONS = N_STATE + 3  # fixed-point iterations of the period's last step
-N_RECORD = N_STATE + 4
 
 
 class NewmarkCoefficients(NamedTuple):
@@ -305,103 +294,6 @@ def run_steps(
             unmeasured,
         )
     return n_steps
-
-
-@njit(cache=True)
-def bit_velocity(bit_modes, v):
-    """(axial m/s, rotation rad/s) bit velocity of generalized velocity v."""
-    axial = rotation = 0.0
-    for k in range(v.size):
-        axial += bit_modes[k, AXIAL] * v[k]
-        rotation += bit_modes[k, ROTATION] * v[k]
-    return axial, rotation
-
-
-@njit(cache=True)
-def record_state(row, state, counters, bit_modes, v, drive):
-    """Write the record of the current state into ``row`` (``N_RECORD`` values): the state
-    slots, the bit velocity of ``v``, the published top torque (the drive's when it has a state)
-    and the last step's iterations."""
-    row[:N_STATE] = state
-    row[RECORD_ROP], row[RECORD_BIT_SPEED] = bit_velocity(bit_modes, v)
-    row[RECORD_TOP_TORQUE] = drive[TORQUE] if drive.size > 0 else state[TOP_TORQUE]
-    row[RECORD_ITERATIONS] = counters[LAST_ITERATIONS]
-
-
-@njit(cache=True, nogil=True)
-def run_periods(
-    n_periods,
-    period_steps,
-    record,
-    touched,
-    dt,
-    q,
-    v,
-    a,
-    state,
-    counters,
-    touching,
-    Mr_b,
-    Cr_b,
-    idx,
-    bit_modes,
-    top_modes,
-    coef,
-    P_b,
-    c,
-    PB,
-    Wb,
-    r_top,
-    max_accel,
-    drive,
-    drive_params,
-    wob_rate,
-    law_p,
-    law_g,
-    tol,
-    max_iter,
-    force_args,
-):
-    """Advance up to ``n_periods`` control periods of ``period_steps`` steps (``run_steps``:
-    the other arguments), recording the end of period p in ``record[p]`` (``N_RECORD``
-    columns) and the contact flags in ``touched[p]``. Returns (periods recorded, steps taken in
-    the next period before a step that did not converge)."""
-    for p in range(n_periods):
-        done = run_steps(
-            period_steps,
-            dt,
-            q,
-            v,
-            a,
-            state,
-            counters,
-            touching,
-            Mr_b,
-            Cr_b,
-            idx,
-            bit_modes,
-            top_modes,
-            coef,
-            P_b,
-            c,
-            PB,
-            Wb,
-            r_top,
-            max_accel,
-            drive,
-            drive_params,
-            wob_rate,
-            law_p,
-            law_g,
-            tol,
-            max_iter,
-            force_args,
-        )
-        if done < period_steps:
-            return p, done
-        record_state(record[p], state, counters, bit_modes, v, drive)
-        touched[p] = touching
-    return n_periods, 0
 
 
 def bordered_solve(a: np.ndarray, b: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, float]:

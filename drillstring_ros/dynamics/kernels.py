@@ -13,10 +13,10 @@ import time
 from collections.abc import Callable
 
 from drillstring_ros.config import Config
-from drillstring_ros.dynamics import integrator
+from drillstring_ros.dynamics import integrator, periods
 from drillstring_ros.dynamics.simulator import Simulator
 
-KERNELS = (integrator.run_steps, integrator.run_periods)  # what a run of the node compiles
+KERNELS = (integrator.run_steps, periods.run_periods)  # what a run of the node compiles
 
 
 def kernels_cached() -> bool:

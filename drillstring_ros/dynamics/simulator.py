@@ -23,16 +23,14 @@ from drillstring_ros.dynamics.germ import check_delta, germ_for
 from drillstring_ros.dynamics.initial_state import lateral_coordinates
 from drillstring_ros.dynamics.integrator import (
     AXIAL,
-    N_RECORD,
     ROTATION,
     StepOperators,
     bordered_solve,
     family_blocks,
-    record_state,
-    run_periods,
     run_steps,
     step_operators,
 )
+from drillstring_ros.dynamics.periods import N_RECORD, record_state, run_periods
 from drillstring_ros.dynamics.solver import SolverError, SolverStats, record_sample
 from drillstring_ros.dynamics.top_drive import drive_params, drive_state
 from drillstring_ros.model.assembly import unit_geometric_stiffness
@@ -388,6 +386,6 @@ class Simulator:
         return self._sample(row.tolist(), self._touching.copy(), y, z, radial)
 
     def _sample(self, row: list, contact: np.ndarray, y, z, radial) -> Sample:
-        """The sample of a record row (``integrator.N_RECORD`` values) and its contact flags."""
+        """The sample of a record row (``periods.N_RECORD`` values) and its contact flags."""
         hook_load = self._hook_load_at(row[slot.STATIC_WOB])
         return record_sample(row, contact, y, z, radial, self._hole0, hook_load)

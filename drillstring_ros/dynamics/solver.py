@@ -8,7 +8,7 @@ import numpy as np
 
 from drillstring_ros.dynamics import state as slot
 from drillstring_ros.dynamics.bitrock import STALLED
-from drillstring_ros.dynamics.integrator import (
+from drillstring_ros.dynamics.periods import (
     RECORD_BIT_SPEED,
     RECORD_ITERATIONS,
     RECORD_ROP,
@@ -57,7 +57,7 @@ def record_sample(
     hole0: float,
     hook_load: float,
 ) -> Sample:
-    """The sample of a record row (``integrator.N_RECORD`` values), its contact flags, lateral
+    """The sample of a record row (``periods.N_RECORD`` values), its contact flags, lateral
     profiles (m), the hole depth at the start (m) and the hook load (N)."""
     return Sample(
         time=row[slot.TIME],

@@ -75,16 +75,7 @@ def record(batch: Batch, spec: RecordSpec) -> dict[str, np.ndarray]:
     is taken at the node nearest spec.x_radial. A failed row's record ends at its failure."""
     sim = batch.sims[0]
     node = int(np.argmin(np.abs(sim.node_positions - spec.x_radial)))
-    steps = control_steps(sim.dt, 1.0 / spec.sample_dt)
-    out = {}
-    for k in range(spec.n_samples):
-        if k:
-            batch.advance(steps)
-        for name, values in batch.signals(node).items():
-            if name not in out:
-                out[name] = np.empty((len(values), spec.n_samples), dtype=values.dtype)
-            out[name][:, k] = values
-    return out
+    return batch.record(spec.n_samples, control_steps(sim.dt, 1.0 / spec.sample_dt), node)
 
 
 _WORKER_BATCH: list[Batch] = []  # this process's batch, kept from call to call

@@ -76,3 +76,43 @@ def test_a_failed_row_leaves_the_others_running(config, singles):
         assert close(batch.sims[r]._q, singles[r]._q), r
     signals = batch.signals(10)
     assert all(len(v) == 3 for v in signals.values())
+
+
+SAMPLES, SAMPLE_STEPS, NODE = 26, 8, 10  # 0.5 s sampled every 20 ms
+
+
+def sampled_one_by_one(batch: Batch) -> dict[str, np.ndarray]:
+    """The record of ``Batch.record`` built from ``advance`` and ``signals``, sample by sample."""
+    out = [batch.signals(NODE)]
+    for _ in range(SAMPLES - 1):
+        batch.advance(SAMPLE_STEPS)
+        out.append(batch.signals(NODE))
+    return {name: np.column_stack([o[name] for o in out]) for name in out[0]}
+
+
+def test_a_record_is_the_samples_of_advance_bit_for_bit(config):
+    record = new_batch(config, 3).record(SAMPLES, SAMPLE_STEPS, NODE)
+    want = sampled_one_by_one(new_batch(config, 3))
+    assert list(record) == list(want)
+    for name, values in want.items():
+        assert record[name].shape == (3, SAMPLES) and record[name].dtype == values.dtype
+        assert np.array_equal(record[name], values), name
+    assert np.all(np.diff(record['depth'], axis=1) >= 0.0)  # the bit drills on
+
+
+def test_a_record_goes_on_past_a_failed_row(config):
+    batch = new_batch(config, 3)
+    batch.advance(STEPS // 2)
+    batch.rows['_q'][1, :] = np.nan  # fails in the first period recorded
+    record = batch.record(SAMPLES, SAMPLE_STEPS, NODE)
+    want = new_batch(config, 3)
+    want.advance(STEPS // 2)
+    good = want.record(SAMPLES, SAMPLE_STEPS, NODE)
+    assert batch.failed.tolist() == [False, True, False]
+    assert batch.errors[1].startswith('SolverError')
+    for r in (0, 2):
+        assert batch.sims[r].time == pytest.approx(
+            (STEPS // 2 + 25 * SAMPLE_STEPS) * batch.sims[r].dt
+        )
+        assert close(record['rop'][r], good['rop'][r], '_v'), r
+    assert np.all(np.isnan(record['radial'][1]))  # the failed row repeats its (NaN) state

@@ -85,14 +85,17 @@ def test_bit_speed_spectrum_more_dispersed_at_larger_delta(config):
 
 
 def test_solver_error_is_recorded_as_failed(config, monkeypatch):
-    real = Batch.advance
+    real = Batch.record
 
-    def poisoning(batch, n_steps):  # realization 1 (row 2 after the mean model) at 0.5 s
-        if batch.sims[0].time >= 0.5 - 1e-9 and not batch.failed[2]:
-            batch.rows['_q'][2, :] = np.nan
-        real(batch, n_steps)
+    def poisoning(batch, n_samples, sample_steps, node):
+        """The record of 0.5 s, realization 1 (row 2 after the mean model) poisoned, the rest."""
+        half = round(0.5 / SPEC.sample_dt)
+        first = real(batch, half + 1, sample_steps, node)
+        batch.rows['_q'][2, :] = np.nan
+        rest = real(batch, n_samples - half, sample_steps, node)
+        return {k: np.concatenate([first[k], rest[k][:, 1:]], axis=1) for k in first}
 
-    monkeypatch.setattr(Batch, 'advance', poisoning)
+    monkeypatch.setattr(Batch, 'record', poisoning)
     res = montecarlo.run(config, 0.1, 3, seed=1, spec=SPEC, workers=1)
     assert [r['failed'] for r in res.table] == [False, True, False]
     [(index, error, failed_at)] = res.stats.failed

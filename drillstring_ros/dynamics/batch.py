@@ -71,30 +71,33 @@ class Batch:
     def advance(self, n_steps: int) -> None:
         """Advance every running row by ``n_steps`` steps of dt."""
         self._check_constant_wob()
-        if self._args is None:
-            self._args = self._kernel_args()
-        sim = self.sims[0]
-        rows = self.rows
         while n_steps > 0:
             before = self.failed.copy()
-            done = run_batch_steps(
-                n_steps,
-                sim.dt,
-                rows['_q'],
-                rows['_v'],
-                rows['_a'],
-                rows['_st'],
-                rows['_counters'],
-                rows['_touching'],
-                rows['_drive'],
-                self.failed,
-                *self._args,
-            )
+            done = run_batch_steps(n_steps, *self._step_args())
             n_steps -= done
             for r in np.flatnonzero(self.failed & ~before):
                 self._recover(r)
             if done == 0:
                 break
+
+    def _step_args(self) -> tuple:
+        """The arguments of ``run_batch_steps`` after n_steps: dt, the rows, the failed flags
+        and the model's (built at the first call)."""
+        if self._args is None:
+            self._args = self._kernel_args()
+        rows = self.rows
+        return (
+            self.sims[0].dt,
+            rows['_q'],
+            rows['_v'],
+            rows['_a'],
+            rows['_st'],
+            rows['_counters'],
+            rows['_touching'],
+            rows['_drive'],
+            self.failed,
+            *self._args,
+        )
 
     def _check_constant_wob(self) -> None:
         """ValueError unless every running row is at its WOB setpoint (batches step at a
@@ -147,38 +150,25 @@ class Batch:
         of ``sample_steps`` steps of dt, as (R, n_samples) arrays, in compiled calls
         (``batch_record.run_batch_samples``); a failed row's record repeats its last good
         state."""
+        self._check_constant_wob()
         sim = self.sims[0]
         rows = self.rows
         out = np.empty((len(SIGNALS), len(self.sims), n_samples))
-        hole0 = np.array([s._hole0 for s in self.sims])
-        node_v = np.ascontiguousarray(sim.forces.node_v[node])
-        node_w = np.ascontiguousarray(sim.forces.node_w[node])
-        signal_args = (rows['_q'], rows['_v'], rows['_st'], sim._bit_modes, hole0, node_v, node_w)
-        self._check_constant_wob()
+        signal_args = (
+            rows['_q'],
+            rows['_v'],
+            rows['_st'],
+            sim._bit_modes,
+            np.array([s._hole0 for s in self.sims]),
+            np.ascontiguousarray(sim.forces.node_v[node]),
+            np.ascontiguousarray(sim.forces.node_w[node]),
+        )
         k = 0
         while k < n_samples:
             if k:
                 before = self.failed.copy()
-                if self._args is None:
-                    self._args = self._kernel_args()
-                k, done = run_batch_samples(
-                    k,
-                    sample_steps,
-                    out,
-                    hole0,
-                    node_v,
-                    node_w,
-                    sim.dt,
-                    rows['_q'],
-                    rows['_v'],
-                    rows['_a'],
-                    rows['_st'],
-                    rows['_counters'],
-                    rows['_touching'],
-                    rows['_drive'],
-                    self.failed,
-                    *self._args,
-                )
+                args = (out, self.failed, signal_args, self._step_args())
+                k, done = run_batch_samples(k, sample_steps, *args)
                 if k == n_samples:
                     break
                 for r in np.flatnonzero(self.failed & ~before):  # within sample k's steps

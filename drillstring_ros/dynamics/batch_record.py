@@ -48,52 +48,17 @@ def record_signals(out, k, Q, V, state, bit_modes, hole0, node_v, node_w):
 
 
 @njit(cache=True, nogil=True)
-def run_batch_samples(
-    first,
-    sample_steps,
-    out,
-    hole0,
-    node_v,
-    node_w,
-    dt,
-    Q,
-    V,
-    A,
-    state,
-    counters,
-    touching,
-    drive,
-    failed,
-    Mr_b,
-    Cr_b,
-    idx,
-    bit_modes,
-    *model,
-):
+def run_batch_samples(first, sample_steps, out, failed, signal_args, step_args):
     """From sample ``first`` to the last of ``out`` (len(SIGNALS), R, n_samples): advance the
-    running rows ``sample_steps`` steps of dt (``batch_steps.run_batch_steps``, whose arguments
-    follow ``node_w``) and record the signals (``record_signals``). Returns (n_samples, 0), or
-    (k, steps taken) when a row failed during the steps of sample k, which is not recorded."""
+    running rows ``sample_steps`` steps (``batch_steps.run_batch_steps`` with ``step_args``, its
+    arguments after n_steps) and record the signals (``record_signals`` with ``signal_args``,
+    its arguments after k); ``failed`` is the rows' failure flags of ``step_args``. Returns
+    (n_samples, 0), or (k, steps taken) when a row failed during the steps of sample k, which
+    is not recorded."""
     for k in range(first, out.shape[2]):
         before = failed.copy()
-        done = run_batch_steps(
-            sample_steps,
-            dt,
-            Q,
-            V,
-            A,
-            state,
-            counters,
-            touching,
-            drive,
-            failed,
-            Mr_b,
-            Cr_b,
-            idx,
-            bit_modes,
-            *model,
-        )
+        done = run_batch_steps(sample_steps, *step_args)
         if np.any(failed & ~before):
             return k, done
-        record_signals(out, k, Q, V, state, bit_modes, hole0, node_v, node_w)
+        record_signals(out, k, *signal_args)
     return out.shape[2], 0

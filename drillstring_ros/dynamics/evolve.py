@@ -1,9 +1,10 @@
 """The one time loop: a simulator advanced in control periods, as a stream of samples.
 
-Every consumer (``drillstring simulate``, the node, Monte Carlo, the stick-slip map, the sample
-recordings) iterates :func:`evolve`, so that all of them publish the same stream: a sample at
-the start and one per control period (1 / ``publish_rate`` s of simulated time), and a lateral
-profile with the samples that reach the next multiple of 1 / ``lateral_rate`` s.
+Every consumer of a single run (``drillstring simulate``, the stick-slip map, the sample
+recordings) iterates :func:`evolve`, and the node advances its :class:`Periods` (several
+periods per compiled call when free running), so that all of them publish the same stream: a
+sample at the start and one per control period (1 / ``publish_rate`` s of simulated time), and
+a lateral profile with the samples that reach the next multiple of 1 / ``lateral_rate`` s.
 """
 
 from __future__ import annotations

@@ -75,8 +75,7 @@ class Batch:
             before = self.failed.copy()
             done = run_batch_steps(n_steps, *self._step_args())
             n_steps -= done
-            for r in np.flatnonzero(self.failed & ~before):
-                self._recover(r)
+            self._recover_since(before)
             if done == 0:
                 break
 
@@ -129,6 +128,11 @@ class Batch:
             sim.forces.args(),
         )
 
+    def _recover_since(self, before: np.ndarray) -> None:
+        """Recover (``_recover``) each row failed now that was not in ``before`` (flags)."""
+        for r in np.flatnonzero(self.failed & ~before):
+            self._recover(r)
+
     def _recover(self, r: int) -> None:
         """Retry row r's failed step on its own simulator; fail the row if that fails too."""
         sim = self.sims[r]
@@ -171,8 +175,7 @@ class Batch:
                 k, done = run_batch_samples(k, sample_steps, *args)
                 if k == n_samples:
                     break
-                for r in np.flatnonzero(self.failed & ~before):  # within sample k's steps
-                    self._recover(r)
+                self._recover_since(before)  # the rows that failed in sample k's steps
                 self.advance(sample_steps - done)
             record_signals(out, k, *signal_args)
             k += 1

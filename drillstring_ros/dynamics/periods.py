@@ -44,76 +44,16 @@ def record_state(row, state, counters, bit_modes, v, drive):
 
 
 @njit(cache=True, nogil=True)
-def run_periods(
-    n_periods,
-    period_steps,
-    record,
-    touched,
-    dt,
-    q,
-    v,
-    a,
-    state,
-    counters,
-    touching,
-    Mr_b,
-    Cr_b,
-    idx,
-    bit_modes,
-    top_modes,
-    coef,
-    P_b,
-    c,
-    PB,
-    Wb,
-    r_top,
-    max_accel,
-    drive,
-    drive_params,
-    wob_rate,
-    law_p,
-    law_g,
-    tol,
-    max_iter,
-    force_args,
-):
-    """Advance up to ``n_periods`` control periods of ``period_steps`` steps (``run_steps``:
-    the other arguments), recording the end of period p in ``record[p]`` (``N_RECORD``
-    columns) and the contact flags in ``touched[p]``. Returns (periods recorded, steps taken in
-    the next period before a step that did not converge)."""
+def run_periods(n_periods, period_steps, record, touched, touching, record_args, step_args):
+    """Advance up to ``n_periods`` control periods of ``period_steps`` steps (``run_steps``
+    with ``step_args``, its arguments after n_steps), recording the end of period p in
+    ``record[p]`` (``record_state`` with ``record_args``, its arguments after the row:
+    ``N_RECORD`` columns) and the contact flags ``touching`` in ``touched[p]``. Returns
+    (periods recorded, steps taken in the next period before a step that did not converge)."""
     for p in range(n_periods):
-        done = run_steps(
-            period_steps,
-            dt,
-            q,
-            v,
-            a,
-            state,
-            counters,
-            touching,
-            Mr_b,
-            Cr_b,
-            idx,
-            bit_modes,
-            top_modes,
-            coef,
-            P_b,
-            c,
-            PB,
-            Wb,
-            r_top,
-            max_accel,
-            drive,
-            drive_params,
-            wob_rate,
-            law_p,
-            law_g,
-            tol,
-            max_iter,
-            force_args,
-        )
+        done = run_steps(period_steps, *step_args)
         if done < period_steps:
             return p, done
-        record_state(record[p], state, counters, bit_modes, v, drive)
+        record_state(record[p], *record_args)
         touched[p] = touching
     return n_periods, 0

@@ -354,9 +354,9 @@ class Simulator:
         error = None
         try:
             if n > 1:
-                done, partial = run_periods(
-                    n, period_steps, record, touched, self.dt, *self._kernel_args(self.dt)
-                )
+                step_args = (self.dt, *self._kernel_args(self.dt))
+                args = (record, touched, self._touching, self._record_args(), step_args)
+                done, partial = run_periods(n, period_steps, *args)
             if done < n:
                 self._advance(period_steps - partial)
         except SolverError as exc:
@@ -374,7 +374,6 @@ class Simulator:
     def sample(self, lateral: bool = True) -> Sample:
         """The current state as a published sample; without ``lateral``, its lateral_y,
         lateral_z and radial profiles are empty (not computed), the contact flags are kept."""
-        st = self._st
         if lateral:
             y = self.forces.node_v @ self._q
             z = self.forces.node_w @ self._q
@@ -382,8 +381,12 @@ class Simulator:
         else:
             y = z = radial = _NO_PROFILE
         row = np.zeros(N_RECORD)
-        record_state(row, st, self._counters, self._bit_modes, self._v, self._drive)
+        record_state(row, *self._record_args())
         return self._sample(row.tolist(), self._touching.copy(), y, z, radial)
+
+    def _record_args(self) -> tuple:
+        """The arguments of ``periods.record_state`` after the row."""
+        return (self._st, self._counters, self._bit_modes, self._v, self._drive)
 
     def _sample(self, row: list, contact: np.ndarray, y, z, radial) -> Sample:
         """The sample of a record row (``periods.N_RECORD`` values) and its contact flags."""

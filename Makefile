@@ -27,7 +27,7 @@ MSG_SOURCES := msg_defs/CMakeLists.txt msg_defs/package.xml \
 	$(wildcard msg_defs/msg/*.msg msg_defs/srv/*.srv)
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/drillstring_ros scripts/sim \
 	$(wildcard launch/*.launch.py layouts/*.json) \
-	$(shell find drillstring_ros -type f \( -name '*.py' -o -name '*.yaml' -o -name '*.xml' \) \
+	$(shell find drillstring_ros -type f \( -name '*.py' -o -name '*.yaml' -o -name '*.xml' -o -name '*.c' \) \
 		-not -path '*/__pycache__/*' 2>/dev/null)
 
 TARGETS := help setup sim test test-noble setup-noble test-msgs lint format bench soak loadtest \
@@ -101,6 +101,9 @@ $(STAMP_PKG): $(STAMP_MSGS) $(PKG_SOURCES)
 	@'$(VPY)' -m pip install -q --disable-pip-version-check --no-deps --no-build-isolation \
 		--force-reinstall . 2>&1 | $(PIP_QUIET)
 	@rm -rf build/lib build/bdist.* drillstring_ros.egg-info
+	@# the C element kernel also beside the sources: the tests import the source tree
+	@'$(VPY)' setup.py -q build_ext --inplace 2>&1 | $(PIP_QUIET)
+	@rm -rf build/temp.* drillstring_ros.egg-info
 	@test -x '$(VENV)/lib/drillstring_ros/sim' \
 		|| { echo 'make setup: error: $(VENV)/lib/drillstring_ros/sim was not installed' >&2; exit 1; }
 	@echo '== drillstring_ros: compiling the numba kernels once (cached in the install)'

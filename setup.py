@@ -2,7 +2,7 @@
 
 from glob import glob
 
-from setuptools import find_packages, setup
+from setuptools import Extension, find_packages, setup
 
 PACKAGE = 'drillstring_ros'
 
@@ -15,7 +15,17 @@ setup(
     maintainer_email='dev@drillstring.local',
     python_requires='>=3.10',
     packages=find_packages(include=[PACKAGE, f'{PACKAGE}.*']),
-    package_data={PACKAGE: ['defaults.yaml', 'params/*.yaml', 'ros/*.xml']},
+    package_data={PACKAGE: ['defaults.yaml', 'params/*.yaml', 'ros/*.xml', 'dynamics/*.c']},
+    # The element loop of the force kernel in C (a plain shared library, loaded by
+    # dynamics/element_forces.py; no Python header): needs a C compiler, as drillstring_msgs.
+    ext_modules=[
+        Extension(
+            f'{PACKAGE}.dynamics._element_kernel',
+            [f'{PACKAGE}/dynamics/element_kernel.c'],
+            extra_compile_args=['-O3', '-Wno-psabi'],
+            libraries=['m'],
+        )
+    ],
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml', 'layouts/foxglove_layout.json']),

@@ -125,7 +125,7 @@ def main() -> None:
         work = f.work
         t_kernel = per_call(
             lambda: nodal_forces(
-                ua, ut, uy, uz, f.tab, f.consts, f.weights, f.args()[4], f.flags, work, touch
+                ua, ut, uy, uz, f.packed, f.sections, f.args()[3], f.flags, work, touch
             ),
             2000,
         )

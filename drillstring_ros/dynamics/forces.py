@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from drillstring_ros.config import Config
-from drillstring_ros.dynamics.element_forces import strain_energy
+from drillstring_ros.dynamics.element_forces import DENSITY, pack_tables, strain_energy
 from drillstring_ros.dynamics.projection import modal_forces
 from drillstring_ros.model.dofs import TX, TY, TZ, U, V, W, dof, element_local, field_of
 
@@ -136,6 +136,8 @@ class NonlinearForces:
         self.consts = np.ascontiguousarray(
             np.vstack([model.E, model.A, model.I, model.Ip, model.I4, model.rho, strain.T])
         )
+        self.packed = pack_tables(self.tab, self.weights, strain)
+        self.sections = np.ascontiguousarray(self.consts[: DENSITY + 1].T)
         phys = config.physics
         lateral = phys.lateral and iy.size > 0
         self.flags = np.array(
@@ -167,13 +169,12 @@ class NonlinearForces:
         self.node_w = np.ascontiguousarray(phi[dof(nodes, W)])
 
     def args(self) -> tuple:
-        """Arguments of ``modal_forces`` after (q, v, acc): (fam, tab, consts, weights, contact,
-        flags, work), the packs as plain tuples."""
+        """Arguments of ``modal_forces`` after (q, v, acc): (fam, packed tables, sections,
+        contact, flags, work), the packs as plain tuples."""
         return (
             tuple(self.fam),
-            tuple(self.tab),
-            self.consts,
-            self.weights,
+            self.packed,
+            self.sections,
             tuple(self.contact),
             self.flags,
             self.work,
@@ -193,7 +194,8 @@ class NonlinearForces:
 
     def strain_energy(self, q: np.ndarray) -> float:
         """Higher-order strain energy (J) at generalized displacement q, same quadrature."""
-        return float(strain_energy(np.ascontiguousarray(q, dtype=float), *self.args()[:4]))
+        q = np.ascontiguousarray(q, dtype=float)
+        return float(strain_energy(q, tuple(self.fam), tuple(self.tab), self.consts, self.weights))
 
 
 def _node_outer_radius(model) -> np.ndarray:

@@ -108,7 +108,7 @@ def block_rows(blocks, idx, x):
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def modal_forces_rows(q, v, acc, fam, tab, consts, wts, contact, flags, work, touching):
+def modal_forces_rows(q, v, acc, fam, packed, sections, contact, flags, work, touching):
     """Reduced nonlinear forces (R, n) of the rows of q, v, acc; ``touching`` (R, n_nodes) is
     overwritten. ``fam`` the ``forces.ModalFamilies``, ``work`` its scratch arrays, as plain
     tuples."""
@@ -155,7 +155,7 @@ def modal_forces_rows(q, v, acc, fam, tab, consts, wts, contact, flags, work, to
             for c in range(3):
                 uy[i, c] = nodal[i, 6 * r + c]
                 uz[i, c] = sign[i] * nodal[i, 6 * r + 3 + c]
-        nodal_forces(ua, ut, uy, uz, tab, consts, wts, contact, flags, work, touching[r])
+        nodal_forces(ua, ut, uy, uz, packed, sections, contact, flags, work, touching[r])
         for i in range(2 * n_nodes):
             back[i, 2 * r] = fy[i]
             back[i, 2 * r + 1] = sign[i] * fz[i]
@@ -180,16 +180,15 @@ def modal_forces_rows(q, v, acc, fam, tab, consts, wts, contact, flags, work, to
 
 
 @njit(cache=True)
-def modal_forces(q, v, acc, fam, tab, consts, wts, contact, flags, work, touching):
+def modal_forces(q, v, acc, fam, packed, sections, contact, flags, work, touching):
     """Reduced nonlinear force (n,) of one realization (``modal_forces_rows`` with R = 1)."""
     f = modal_forces_rows(
         q.reshape(1, -1),
         v.reshape(1, -1),
         acc.reshape(1, -1),
         fam,
-        tab,
-        consts,
-        wts,
+        packed,
+        sections,
         contact,
         flags,
         work,

@@ -1,4 +1,4 @@
-"""The vectorized sin and cos of the element kernel against libm."""
+"""The vectorized sin and cos of the element kernel (element_kernel.c) against libm."""
 
 from __future__ import annotations
 

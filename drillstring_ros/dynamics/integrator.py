@@ -22,6 +22,11 @@ Newton iterations in Hairer & Wanner, Solving ODEs II, section IV.8). The estima
 again at least every ``REMEASURE_STEPS`` steps, and whenever the set of nodes in contact at
 the predictor or the bit's on-bottom state differs from the last step's.
 
+The nonlinear forces take the nodal fields of the iterate (displacement, velocity and
+acceleration), linear in the coordinates: the loop keeps the nodal fields of q, v and a beside
+them, projected once per call and advanced by the same Newmark formulas, so that the predictor's
+fields cost no product and an iteration projects only its new displacement.
+
 The state vector and the counters are indexed by the names of ``dynamics.state``.
 """
 
@@ -33,7 +38,12 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from drillstring_ros.dynamics.projection import block_rows, modal_forces, paired_blocks
+from drillstring_ros.dynamics.projection import (
+    block_rows,
+    nodal_forces_rows,
+    nodal_rows,
+    paired_blocks,
+)
 from drillstring_ros.dynamics.state import (
     BIT_CONTACT,
     BIT_SPEED_GUESS,
@@ -175,9 +185,16 @@ def run_steps(
     bit_force = np.zeros(2)
     new_drive = drive.copy()
     nq = q.size
-    vk = np.empty(nq)  # the iterate's velocity, acceleration and right-hand side (loops below
-    ak = np.empty(nq)  # fill them in one pass each, without temporaries)
-    rhs = np.empty(nq)
+    rhs = np.empty(nq)  # the right-hand side (filled in one pass, without temporaries)
+    # The nodal fields of q, v, a (projection.nodal_rows; module docstring).
+    fam = force_args[0]
+    fields = nodal_rows(np.vstack((q.reshape(1, -1), v.reshape(1, -1), a.reshape(1, -1))), fam)
+    nd_q, nd_v, nd_a = fields[0].copy(), fields[1].copy(), fields[2].copy()
+    nf = nd_q.size
+    nd_k = np.empty((1, nf))  # of the iterate: displacement, velocity, acceleration
+    nd_vk = np.empty((1, nf))
+    nd_ak = np.empty((1, nf))
+    nd_vh = np.empty(nf)  # of vel_history
     for n in range(n_steps):
         new_speed, wob0, theta = begin_step(
             state, drive, new_drive, drive_params, max_accel, wob_rate, dt
@@ -188,6 +205,9 @@ def run_steps(
         bit_vel_history = bit_rows @ vel_history
         bit_disp_start = bit_rows @ q
         qk = q + dt * v + 0.5 * dt * dt * a
+        for i in range(nf):
+            nd_vh[i] = (1.0 - gamma / beta) * nd_v[i] + dt * (1.0 - gamma / (2.0 * beta)) * nd_a[i]
+            nd_k[0, i] = nd_q[i] + dt * nd_v[i] + 0.5 * dt * dt * nd_a[i]
         mode = state[BIT_CONTACT]
         w_guess = state[BIT_SPEED_GUESS]
         wob_guess = state[MEAN_WOB_GUESS]
@@ -201,11 +221,12 @@ def run_steps(
         unmeasured = counters[UNMEASURED_STEPS]
         for it in range(max_iter):
             iters = it + 1
-            for i in range(nq):
-                dq = qk[i] - q[i]
-                vk[i] = a1 * dq + vel_history[i]
-                ak[i] = a0 * (dq - dt * v[i]) - (0.5 / beta - 1.0) * a[i]
-            f = modal_forces(qk, vk, ak, *force_args, new_touching)
+            for i in range(nf):
+                dd = nd_k[0, i] - nd_q[i]
+                nd_vk[0, i] = a1 * dd + nd_vh[i]
+                nd_ak[0, i] = a0 * (dd - dt * nd_v[i]) - (0.5 / beta - 1.0) * nd_a[i]
+            touching_rows = new_touching.reshape(1, -1)
+            f = nodal_forces_rows(nd_k, nd_vk, nd_ak, *force_args, touching_rows)[0]
             for i in range(nq):
                 rhs[i] = history[i] + f[i]
             q_free = block_matvec(P_b, idx, rhs)
@@ -259,6 +280,7 @@ def run_steps(
             if converged:
                 break
             last_change = change
+            nd_k[:] = nodal_rows(qk.reshape(1, -1), fam)
         if not converged or not np.all(np.isfinite(qk)):
             return n
         top_torque = theta * top_stiffness - r_top @ (rhs + bit_modes @ bit_force)
@@ -293,6 +315,13 @@ def run_steps(
             iters,
             unmeasured,
         )
+        if n + 1 < n_steps:
+            nd_k[:] = nodal_rows(qk.reshape(1, -1), fam)
+            for i in range(nf):
+                dd = nd_k[0, i] - nd_q[i]
+                nd_a[i] = a0 * (dd - dt * nd_v[i]) - (0.5 / beta - 1.0) * nd_a[i]
+                nd_v[i] = a1 * dd + nd_vh[i]
+                nd_q[i] = nd_k[0, i]
     return n_steps
 
 

@@ -86,18 +86,20 @@ def block_rows(blocks, idx, x):
         return out
     if blocks[3].size == 0 and iz.size > 0:
         ny, nz = iy.size, iz.size
-        stacked = np.zeros((2 * rows, ny))
+        # columns 2 r, 2 r + 1: the planes of row r (BLAS gets the block itself, not its
+        # transposed view: faster here)
+        stacked = np.zeros((ny, 2 * rows))
         for r in range(rows):
             for k in range(ny):
-                stacked[2 * r, k] = x[r, iy[k]]
+                stacked[k, 2 * r] = x[r, iy[k]]
             for k in range(nz):
-                stacked[2 * r + 1, k] = x[r, iz[k]]
-        prod = stacked @ blocks[2].T
+                stacked[k, 2 * r + 1] = x[r, iz[k]]
+        prod = blocks[2] @ stacked
         for r in range(rows):
             for k in range(ny):
-                out[r, iy[k]] = prod[2 * r, k]
+                out[r, iy[k]] = prod[k, 2 * r]
             for k in range(nz):
-                out[r, iz[k]] = prod[2 * r + 1, k]
+                out[r, iz[k]] = prod[k, 2 * r + 1]
         return out
     out[:, iy] = np.ascontiguousarray(x[:, iy]) @ blocks[2].T
     if blocks[3].shape[0] != iz.size:
@@ -108,57 +110,75 @@ def block_rows(blocks, idx, x):
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def modal_forces_rows(q, v, acc, fam, packed, sections, contact, flags, work, touching):
-    """Reduced nonlinear forces (R, n) of the rows of q, v, acc; ``touching`` (R, n_nodes) is
-    overwritten. ``fam`` the ``forces.ModalFamilies``, ``work`` its scratch arrays, as plain
-    tuples."""
+def nodal_rows(x, fam):
+    """Nodal displacement fields (R, 6 n_nodes) of the rows of x (R, n): per row u, θx
+    (n_nodes each), the xy plane's (v, θz) and the xz plane's (w, θy) interleaved (2 n_nodes
+    each). ``fam`` the ``forces.ModalFamilies`` as a plain tuple."""
     ia, it, iy, iz, phia, phit, phil, sign = fam
-    fa, ft, fy, fz = work
-    rows, n = q.shape
+    rows = x.shape[0]
     n_nodes = phia.shape[0]
     ny, nz = iy.size, iz.size
-    # Lateral nodal fields of every row: columns 6 r + (0, 1, 2) the xy plane's displacement,
-    # velocity and acceleration, 6 r + (3, 4, 5) the xz plane's (rotations' sign unflipped).
-    modal = np.zeros((ny, 6 * rows))
+    out = np.empty((rows, 6 * n_nodes))
+    # Lateral: column 2 r the xy plane's coordinates of row r, 2 r + 1 the xz plane's.
+    modal = np.zeros((ny, 2 * rows))
     for r in range(rows):
         for k in range(ny):
-            modal[k, 6 * r] = q[r, iy[k]]
-            modal[k, 6 * r + 1] = v[r, iy[k]]
-            modal[k, 6 * r + 2] = acc[r, iy[k]]
+            modal[k, 2 * r] = x[r, iy[k]]
         for k in range(nz):
-            modal[k, 6 * r + 3] = q[r, iz[k]]
-            modal[k, 6 * r + 4] = v[r, iz[k]]
-            modal[k, 6 * r + 5] = acc[r, iz[k]]
-    nodal = phil @ modal if ny else np.zeros((2 * n_nodes, 6 * rows))
-    ua = np.empty(n_nodes)
-    ut = np.empty((n_nodes, 3))
-    uy = np.empty((2 * n_nodes, 3))
-    uz = np.empty((2 * n_nodes, 3))
-    back = np.empty((2 * n_nodes, 2 * rows))
-    f = np.zeros((rows, n))
+            modal[k, 2 * r + 1] = x[r, iz[k]]
+    nodal = phil @ modal if ny else np.zeros((2 * n_nodes, 2 * rows))
     for r in range(rows):
         for i in range(n_nodes):
             s = 0.0
             for k in range(ia.size):
-                s += phia[i, k] * q[r, ia[k]]
-            ua[i] = s
-            s0 = s1 = s2 = 0.0
+                s += phia[i, k] * x[r, ia[k]]
+            out[r, i] = s
+            s = 0.0
             for k in range(it.size):
-                p = phit[i, k]
-                s0 += p * q[r, it[k]]
-                s1 += p * v[r, it[k]]
-                s2 += p * acc[r, it[k]]
-            ut[i, 0] = s0
-            ut[i, 1] = s1
-            ut[i, 2] = s2
+                s += phit[i, k] * x[r, it[k]]
+            out[r, n_nodes + i] = s
         for i in range(2 * n_nodes):
-            for c in range(3):
-                uy[i, c] = nodal[i, 6 * r + c]
-                uz[i, c] = sign[i] * nodal[i, 6 * r + 3 + c]
+            out[r, 2 * n_nodes + i] = nodal[i, 2 * r]
+            out[r, 4 * n_nodes + i] = sign[i] * nodal[i, 2 * r + 1]
+    return out
+
+
+@njit(cache=True, fastmath=CONTRACT)
+def nodal_forces_rows(d, vel, acc, fam, packed, sections, contact, flags, work, touching):
+    """Reduced nonlinear forces (R, n) of nodal fields (``nodal_rows`` layout, (R, 6 n_nodes)
+    each): displacement d, velocity vel, acceleration acc. ``touching`` (R, n_nodes) is
+    overwritten; ``work`` the scratch arrays of ``forces.NonlinearForces``."""
+    ia, it, iy, iz, phia, phit, phil, sign = fam
+    fa, ft, fy, fz = work
+    rows = d.shape[0]
+    n = ia.size + it.size + iy.size + iz.size
+    n_nodes = phia.shape[0]
+    ny, nz = iy.size, iz.size
+    ut = np.empty((n_nodes, 3))
+    uy = np.empty((2 * n_nodes, 3))
+    uz = np.empty((2 * n_nodes, 3))
+    back = np.empty((2 * rows, 2 * n_nodes))  # rows: (xy, xz) plane of each row
+    f = np.zeros((rows, n))
+    for r in range(rows):
+        for i in range(n_nodes):
+            j = n_nodes + i
+            ut[i, 0] = d[r, j]
+            ut[i, 1] = vel[r, j]
+            ut[i, 2] = acc[r, j]
+        for i in range(2 * n_nodes):
+            j = 2 * n_nodes + i
+            uy[i, 0] = d[r, j]
+            uy[i, 1] = vel[r, j]
+            uy[i, 2] = acc[r, j]
+            j += 2 * n_nodes
+            uz[i, 0] = d[r, j]
+            uz[i, 1] = vel[r, j]
+            uz[i, 2] = acc[r, j]
+        ua = np.ascontiguousarray(d[r, :n_nodes])
         nodal_forces(ua, ut, uy, uz, packed, sections, contact, flags, work, touching[r])
         for i in range(2 * n_nodes):
-            back[i, 2 * r] = fy[i]
-            back[i, 2 * r + 1] = sign[i] * fz[i]
+            back[2 * r, i] = fy[i]
+            back[2 * r + 1, i] = sign[i] * fz[i]
         for k in range(ia.size):
             s = 0.0
             for i in range(n_nodes):
@@ -170,13 +190,33 @@ def modal_forces_rows(q, v, acc, fam, packed, sections, contact, flags, work, to
                 s += phit[i, k] * ft[i]
             f[r, it[k]] = s
     if ny:
-        lateral = phil.T @ back
+        lateral = back @ phil  # (not phil.T @ back: as in block_rows)
         for r in range(rows):
             for k in range(ny):
-                f[r, iy[k]] = lateral[k, 2 * r]
+                f[r, iy[k]] = lateral[2 * r, k]
             for k in range(nz):
-                f[r, iz[k]] = lateral[k, 2 * r + 1]
+                f[r, iz[k]] = lateral[2 * r + 1, k]
     return f
+
+
+@njit(cache=True)
+def modal_forces_rows(q, v, acc, fam, packed, sections, contact, flags, work, touching):
+    """Reduced nonlinear forces (R, n) of the rows of q, v, acc (their nodal fields by one
+    ``nodal_rows``, then ``nodal_forces_rows``); ``touching`` (R, n_nodes) is overwritten."""
+    rows = q.shape[0]
+    fields = nodal_rows(np.vstack((q, v, acc)), fam)
+    return nodal_forces_rows(
+        fields[:rows],
+        fields[rows : 2 * rows],
+        fields[2 * rows :],
+        fam,
+        packed,
+        sections,
+        contact,
+        flags,
+        work,
+        touching,
+    )
 
 
 @njit(cache=True)

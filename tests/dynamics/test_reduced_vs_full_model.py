@@ -287,6 +287,8 @@ def test_lateral_free_vibration_error_is_modal_truncation(lateral_reference):
     ref = exact[1:, cols]
     scale = np.abs(ref).max()
     assert scale > 1e-3  # the initial 10 mm deflection is still there
+    # The full model's own integration error at this dt, against the exact solution.
+    integration = np.abs(newmark[1:, cols] - ref).max() / scale
     errors = {}
     for n in (40, 80, 158, 222):
         sim = ds.Simulator(lateral_config(n))
@@ -303,13 +305,14 @@ def test_lateral_free_vibration_error_is_modal_truncation(lateral_reference):
         assert max(np.abs(s.lateral_z).max() for s in samples) == 0.0  # the xz plane stays
         assert max(abs(s.rop) + abs(s.bit_speed) for s in samples) == 0.0  # at rest
         errors[n] = np.abs(y - ref).max() / scale
-        if n == 222:  # every lateral mode: the full Newmark scheme to round-off
+        if n == 222:  # every lateral mode: the full Newmark scheme, to less than its error
+            # The two differ by the rounding of the eigen solve (a frequency difference: the
+            # difference grows linearly in time, 2e-9 to 2e-8 of the deflection at the end with
+            # the BLAS of different machines), below the scheme's own error at this dt.
             full = newmark[1:, cols]
-            assert np.abs(y - full).max() < 1e-8 * scale
+            assert np.abs(y - full).max() < integration * scale
     assert errors[40] > errors[80] > errors[158]
-    # With all modes the error is the integration error of the full model at this dt (the
-    # round-off difference above is a few 1e-9: the same order, this error is so small).
-    integration = np.abs(newmark[1:, cols] - ref).max() / scale
+    # With all modes the error is the integration error of the full model at this dt.
     assert errors[222] < 2.0 * integration < 1e-7
 
 

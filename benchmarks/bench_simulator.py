@@ -19,7 +19,7 @@ from drillstring_ros.dynamics.batch import Batch
 from drillstring_ros.dynamics.bitrock import solve_on_bottom
 from drillstring_ros.dynamics.element_forces import nodal_forces
 from drillstring_ros.dynamics.integrator import block_matvec
-from drillstring_ros.dynamics.projection import modal_forces
+from drillstring_ros.dynamics.projection import modal_forces_rows
 
 
 def per_call(fn, repeat: int) -> float:
@@ -112,7 +112,8 @@ def main() -> None:
         f = sim.forces
         q, v, a = sim._q.copy(), sim._v.copy(), sim._a.copy()
         touch = np.zeros(len(f.gap), dtype=np.bool_)
-        t_modal = per_call(lambda: modal_forces(q, v, a, *f.args(), touch), 2000)
+        rows = (q.reshape(1, -1), v.reshape(1, -1), a.reshape(1, -1), *f.args(), touch[None])
+        t_modal = per_call(lambda: modal_forces_rows(*rows), 2000)
         fam = f.fam
 
         def fields(cols, modes):

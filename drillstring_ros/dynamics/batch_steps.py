@@ -6,6 +6,7 @@ constrained solve) are matrix-matrix products; the element kernel, the bit law (
 Newton) and the fixed-point bookkeeping run per row, each row with its own iteration count: a
 row whose fixed point has stopped is frozen and leaves the products. A row therefore depends on
 the others only through the round-off of a matrix-matrix product against a matrix-vector one.
+The nodal fields of Q, V, A are kept beside them, as in ``run_steps``.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from drillstring_ros.dynamics.bitrock import GermEntries
-from drillstring_ros.dynamics.projection import block_rows, modal_forces_rows
+from drillstring_ros.dynamics.projection import block_rows, nodal_forces_rows, nodal_rows
 from drillstring_ros.dynamics.state import (
     BIT_CONTACT,
     BIT_SPEED_GUESS,
@@ -78,6 +79,11 @@ def run_batch_steps(
     nq = Q.shape[1]
     new_touching = np.zeros(touching.shape, dtype=np.bool_)
     new_drive = drive.copy()
+    fam = force_args[0]
+    rows = Q.shape[0]
+    fields = nodal_rows(np.vstack((Q, V, A)), fam)  # the nodal fields of Q, V, A by row
+    nd_q, nd_v, nd_a = fields[:rows], fields[rows : 2 * rows], fields[2 * rows :]
+    nf = fields.shape[1]
     for n in range(n_steps):
         live = np.flatnonzero(~failed)
         m = live.size
@@ -97,6 +103,15 @@ def run_batch_steps(
         history = block_rows(Mr_b, idx, a0 * q + v / (beta * dt) + (0.5 / beta - 1.0) * a)
         history += block_rows(Cr_b, idx, a1 * q - vel_history)
         qk = q + dt * v + 0.5 * dt * dt * a
+        nd_k = np.empty((m, nf))  # of the iterates, and of vel_history
+        nd_vh = np.empty((m, nf))
+        for j in range(m):
+            r = live[j]
+            for i in range(nf):
+                nd_vh[j, i] = (1.0 - gamma / beta) * nd_v[r, i] + dt * (
+                    1.0 - gamma / (2.0 * beta)
+                ) * nd_a[r, i]
+                nd_k[j, i] = nd_q[r, i] + dt * nd_v[r, i] + 0.5 * dt * dt * nd_a[r, i]
         bit_disp_start = q @ bit_modes
         bit_vel_history = vel_history @ bit_modes
         rhs = history.copy()
@@ -118,19 +133,20 @@ def run_batch_steps(
             act = np.flatnonzero(going)
             if act.size == 0:
                 break
-            # the active rows' iterate, velocity and acceleration, in one pass
-            qa = np.empty((act.size, nq))
-            vk = np.empty((act.size, nq))
-            ak = np.empty((act.size, nq))
+            # the nodal fields of the active rows' iterate, velocity and acceleration
+            dk = np.empty((act.size, nf))
+            dvk = np.empty((act.size, nf))
+            dak = np.empty((act.size, nf))
             for i in range(act.size):
                 j = act[i]
-                for k in range(nq):
-                    dq = qk[j, k] - q[j, k]
-                    qa[i, k] = qk[j, k]
-                    vk[i, k] = a1 * dq + vel_history[j, k]
-                    ak[i, k] = a0 * (dq - dt * v[j, k]) - (0.5 / beta - 1.0) * a[j, k]
+                r = live[j]
+                for k in range(nf):
+                    dd = nd_k[j, k] - nd_q[r, k]
+                    dk[i, k] = nd_k[j, k]
+                    dvk[i, k] = a1 * dd + nd_vh[j, k]
+                    dak[i, k] = a0 * (dd - dt * nd_v[r, k]) - (0.5 / beta - 1.0) * nd_a[r, k]
             nt = np.zeros((act.size, touching.shape[1]), dtype=np.bool_)
-            rhs_a = modal_forces_rows(qa, vk, ak, *force_args, nt)
+            rhs_a = nodal_forces_rows(dk, dvk, dak, *force_args, nt)
             for i in range(act.size):
                 for k in range(nq):
                     rhs_a[i, k] += history[act[i], k]
@@ -202,6 +218,9 @@ def run_batch_steps(
                     going[j] = False
                     done[j] = True
                 fp[j, 7] = change
+            again = np.flatnonzero(going)  # the next iteration's nodal fields
+            if again.size:
+                nd_k[again] = nodal_rows(qk[again], fam)
         stop = False
         for j in range(m):
             r = live[j]
@@ -244,4 +263,13 @@ def run_batch_steps(
             )
         if stop:
             return n + 1
+        if n + 1 < n_steps:
+            nd_k[:] = nodal_rows(qk, fam)
+            for j in range(m):
+                r = live[j]
+                for i in range(nf):
+                    dd = nd_k[j, i] - nd_q[r, i]
+                    nd_a[r, i] = a0 * (dd - dt * nd_v[r, i]) - (0.5 / beta - 1.0) * nd_a[r, i]
+                    nd_v[r, i] = a1 * dd + nd_vh[j, i]
+                    nd_q[r, i] = nd_k[j, i]
     return n_steps

@@ -139,7 +139,7 @@ def nodal_forces(ua, ut, uy, uz, packed, sections, contact, flags, out, touching
 def strain_energy(q, fam, tab, consts, wts):
     """Higher-order strain energy (J) of generalized displacement q (``fam``, ``tab`` plain
     tuples of ``forces.ModalFamilies``, ``forces.ShapeTables``)."""
-    ia, it, iy, iz, phia, phit, phil, sign = fam
+    ia, it, iy, iz, phia, phit, phil, sign, _ = fam
     t_du, t_tx, t_dtx, t_dv, t_tz, t_dtz, t_dw, t_ty, t_dty = tab
     ua = phia @ q[ia]
     ut = phit @ q[it]

@@ -23,7 +23,7 @@ import numpy as np
 
 from drillstring_ros.config import Config
 from drillstring_ros.dynamics.element_forces import DENSITY, pack_tables, strain_energy
-from drillstring_ros.dynamics.projection import modal_forces
+from drillstring_ros.dynamics.projection import modal_forces_rows
 from drillstring_ros.model.dofs import TX, TY, TZ, U, V, W, dof, element_local, field_of
 
 # Element-local DOF indices per family (node 0 then node 1 of the element).
@@ -45,6 +45,7 @@ class ModalFamilies(NamedTuple):
     phi_lateral: np.ndarray  # (2 n_nodes, n_y) (v, θz) of the xy-plane modes, interleaved
     rotation_sign: np.ndarray  # (2 n_nodes,) 1 at w, -1 at θy: the xz-plane modes' (w, θy)
     # are rotation_sign * phi_lateral[:, :n_z] (model.modal)
+    phi_lateral_t: np.ndarray  # (n_y, 2 n_nodes) phi_lateral transposed, contiguous
 
 
 class ShapeTables(NamedTuple):
@@ -114,6 +115,7 @@ class NonlinearForces:
             block(dof(nodes, TX), it),
             lateral_modes,
             sign,
+            np.ascontiguousarray(lateral_modes.T),
         )
 
         def table(kind, f, local):
@@ -169,8 +171,8 @@ class NonlinearForces:
         self.node_w = np.ascontiguousarray(phi[dof(nodes, W)])
 
     def args(self) -> tuple:
-        """Arguments of ``modal_forces`` after (q, v, acc): (fam, packed tables, sections,
-        contact, flags, work), the packs as plain tuples."""
+        """Arguments of ``projection.modal_forces_rows`` after (q, v, acc): (fam, packed
+        tables, sections, contact, flags, work), the packs as plain tuples."""
         return (
             tuple(self.fam),
             self.packed,
@@ -182,15 +184,13 @@ class NonlinearForces:
 
     def evaluate(self, q: np.ndarray, v: np.ndarray, acc: np.ndarray):
         """Reduced nonlinear force (n,) and per-node contact flags."""
-        touching = np.zeros(len(self.gap), dtype=np.bool_)
-        f = modal_forces(
-            np.ascontiguousarray(q, dtype=float),
-            np.ascontiguousarray(v, float),
-            np.ascontiguousarray(acc, float),
+        touching = np.zeros((1, len(self.gap)), dtype=np.bool_)
+        f = modal_forces_rows(
+            *(np.ascontiguousarray(x, dtype=float).reshape(1, -1) for x in (q, v, acc)),
             *self.args(),
             touching,
         )
-        return f, touching
+        return f[0], touching[0]
 
     def strain_energy(self, q: np.ndarray) -> float:
         """Higher-order strain energy (J) at generalized displacement q, same quadrature."""

@@ -23,6 +23,7 @@ from drillstring_ros.dynamics.element_forces import CONTRACT, nodal_forces
 
 PAIR_TOLERANCE = 1e-12  # relative difference of the two planes' blocks left to round-off
 DIAGONAL_TOLERANCE = 1e-14  # off-diagonal entries of a diagonal block relative to its largest
+SMALL_ROWS = 8  # products with at most this many rows by loops (``rows_product``), BLAS beyond
 
 
 def _diagonal_row(block: np.ndarray) -> np.ndarray:
@@ -110,23 +111,44 @@ def block_rows(blocks, idx, x):
 
 
 @njit(cache=True, fastmath=CONTRACT)
+def rows_product(x, m):
+    """x (c, n) @ m (n, k). Up to SMALL_ROWS rows, each row of the result is the sum of the
+    rows of m in order, two rows of x per pass over m (vectorized along k): twice as fast as
+    BLAS at two rows; BLAS beyond."""
+    c = x.shape[0]
+    if c > SMALL_ROWS:
+        return x @ m
+    out = np.zeros((c, m.shape[1]))
+    for j in range(0, c, 2):
+        pair = min(j + 1, c - 1)  # an odd last row: its pair is itself, with zero weights
+        for i in range(x.shape[1]):
+            s0 = x[j, i]
+            s1 = x[pair, i] if pair > j else 0.0
+            for col in range(m.shape[1]):
+                mv = m[i, col]
+                out[j, col] += s0 * mv
+                out[pair, col] += s1 * mv
+    return out
+
+
+@njit(cache=True, fastmath=CONTRACT)
 def nodal_rows(x, fam):
     """Nodal displacement fields (R, 6 n_nodes) of the rows of x (R, n): per row u, θx
     (n_nodes each), the xy plane's (v, θz) and the xz plane's (w, θy) interleaved (2 n_nodes
     each). ``fam`` the ``forces.ModalFamilies`` as a plain tuple."""
-    ia, it, iy, iz, phia, phit, phil, sign = fam
+    ia, it, iy, iz, phia, phit, _, sign, phil_t = fam
     rows = x.shape[0]
     n_nodes = phia.shape[0]
     ny, nz = iy.size, iz.size
     out = np.empty((rows, 6 * n_nodes))
-    # Lateral: column 2 r the xy plane's coordinates of row r, 2 r + 1 the xz plane's.
-    modal = np.zeros((ny, 2 * rows))
+    # Lateral: row 2 r the xy plane's coordinates of row r, 2 r + 1 the xz plane's.
+    modal = np.zeros((2 * rows, ny))
     for r in range(rows):
         for k in range(ny):
-            modal[k, 2 * r] = x[r, iy[k]]
+            modal[2 * r, k] = x[r, iy[k]]
         for k in range(nz):
-            modal[k, 2 * r + 1] = x[r, iz[k]]
-    nodal = phil @ modal if ny else np.zeros((2 * n_nodes, 2 * rows))
+            modal[2 * r + 1, k] = x[r, iz[k]]
+    nodal = rows_product(modal, phil_t)
     for r in range(rows):
         for i in range(n_nodes):
             s = 0.0
@@ -138,8 +160,8 @@ def nodal_rows(x, fam):
                 s += phit[i, k] * x[r, it[k]]
             out[r, n_nodes + i] = s
         for i in range(2 * n_nodes):
-            out[r, 2 * n_nodes + i] = nodal[i, 2 * r]
-            out[r, 4 * n_nodes + i] = sign[i] * nodal[i, 2 * r + 1]
+            out[r, 2 * n_nodes + i] = nodal[2 * r, i]
+            out[r, 4 * n_nodes + i] = sign[i] * nodal[2 * r + 1, i]
     return out
 
 
@@ -148,7 +170,7 @@ def nodal_forces_rows(d, vel, acc, fam, packed, sections, contact, flags, work, 
     """Reduced nonlinear forces (R, n) of nodal fields (``nodal_rows`` layout, (R, 6 n_nodes)
     each): displacement d, velocity vel, acceleration acc. ``touching`` (R, n_nodes) is
     overwritten; ``work`` the scratch arrays of ``forces.NonlinearForces``."""
-    ia, it, iy, iz, phia, phit, phil, sign = fam
+    ia, it, iy, iz, phia, phit, phil, sign, _ = fam
     fa, ft, fy, fz = work
     rows = d.shape[0]
     n = ia.size + it.size + iy.size + iz.size
@@ -190,7 +212,7 @@ def nodal_forces_rows(d, vel, acc, fam, packed, sections, contact, flags, work, 
                 s += phit[i, k] * ft[i]
             f[r, it[k]] = s
     if ny:
-        lateral = back @ phil  # (not phil.T @ back: as in block_rows)
+        lateral = rows_product(back, phil)
         for r in range(rows):
             for k in range(ny):
                 f[r, iy[k]] = lateral[2 * r, k]
@@ -217,21 +239,3 @@ def modal_forces_rows(q, v, acc, fam, packed, sections, contact, flags, work, to
         work,
         touching,
     )
-
-
-@njit(cache=True)
-def modal_forces(q, v, acc, fam, packed, sections, contact, flags, work, touching):
-    """Reduced nonlinear force (n,) of one realization (``modal_forces_rows`` with R = 1)."""
-    f = modal_forces_rows(
-        q.reshape(1, -1),
-        v.reshape(1, -1),
-        acc.reshape(1, -1),
-        fam,
-        packed,
-        sections,
-        contact,
-        flags,
-        work,
-        touching.reshape(1, -1),
-    )
-    return f[0]

@@ -40,7 +40,7 @@ IMPORT_KEYS = {
     'lz4': 'mcap-ros2-support',
 }
 # Import name -> its PyPI distribution in requirements-jazzy.txt (no rosdep key on noble).
-PIP_ONLY = {'numba': 'numba'}
+PIP_ONLY = {'numba': 'numba', 'llvmlite': 'llvmlite'}  # llvmlite: numba's, pinned with it
 # Import name -> what the README's Jazzy section installs: an apt package of noble that has no
 # rosdep key, or an optional dependency imported lazily by one feature.
 README_ONLY = {

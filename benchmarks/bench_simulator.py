@@ -45,8 +45,8 @@ def floor_per_step(sim, iterations: float) -> tuple[float, float]:
     phi += fam.phi_lateral.size + fam.phi_lateral[:, : fam.lateral_z.size].size
     ops = sim._operators(sim.dt)
     pb = ops.P_blocks
-    blocks = sum(b.size for b in pb) + (pb[2].size if pb[3].size == 0 else 0)
-    products = 2 * (3 * phi + phi + blocks)  # nodal fields (q, v, a), forces back, solve
+    blocks = sum(b.size for b in pb[:4]) + (pb[2].size if pb[3].size == 0 else 0)
+    products = 2 * (phi + phi + blocks)  # nodal displacement of the iterate, forces back, solve
     kernel = KERNEL_FLOPS_PER_POINT * f.weights.size
     history = 2 * 2 * blocks
     work = iterations * (products + kernel) + history

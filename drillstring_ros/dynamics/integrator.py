@@ -185,7 +185,13 @@ def run_steps(
     bit_force = np.zeros(2)
     new_drive = drive.copy()
     nq = q.size
-    rhs = np.empty(nq)  # the right-hand side (filled in one pass, without temporaries)
+    # The right-hand side, the iterate, the history terms (filled in one pass each, without
+    # temporaries).
+    rhs = np.empty(nq)
+    qk = np.empty(nq)
+    vel_history = np.empty(nq)
+    mass_history = np.empty(nq)
+    damping_history = np.empty(nq)
     # The nodal fields of q, v, a (projection.nodal_rows; module docstring).
     fam = force_args[0]
     fields = nodal_rows(np.vstack((q.reshape(1, -1), v.reshape(1, -1), a.reshape(1, -1))), fam)
@@ -199,12 +205,21 @@ def run_steps(
         new_speed, wob0, theta = begin_step(
             state, drive, new_drive, drive_params, max_accel, wob_rate, dt
         )
-        vel_history = (1.0 - gamma / beta) * v + dt * (1.0 - gamma / (2.0 * beta)) * a
-        history = block_matvec(Mr_b, idx, a0 * q + v / (beta * dt) + (0.5 / beta - 1.0) * a)
-        history += block_matvec(Cr_b, idx, a1 * q - vel_history)
-        bit_vel_history = bit_rows @ vel_history
-        bit_disp_start = bit_rows @ q
-        qk = q + dt * v + 0.5 * dt * dt * a
+        h0 = h1 = b0 = b1 = 0.0
+        for i in range(nq):
+            vh = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
+            vel_history[i] = vh
+            mass_history[i] = a0 * q[i] + v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i]
+            damping_history[i] = a1 * q[i] - vh
+            qk[i] = q[i] + dt * v[i] + 0.5 * dt * dt * a[i]
+            h0 += bit_rows[0, i] * vh
+            h1 += bit_rows[1, i] * vh
+            b0 += bit_rows[0, i] * q[i]
+            b1 += bit_rows[1, i] * q[i]
+        history = block_matvec(Mr_b, idx, mass_history)
+        history += block_matvec(Cr_b, idx, damping_history)
+        bit_vel_history = np.array((h0, h1))
+        bit_disp_start = np.array((b0, b1))
         for i in range(nf):
             nd_vh[i] = (1.0 - gamma / beta) * nd_v[i] + dt * (1.0 - gamma / (2.0 * beta)) * nd_a[i]
             nd_k[0, i] = nd_q[i] + dt * nd_v[i] + 0.5 * dt * dt * nd_a[i]
@@ -283,7 +298,10 @@ def run_steps(
             nd_k[:] = nodal_rows(qk.reshape(1, -1), fam)
         if not converged or not np.all(np.isfinite(qk)):
             return n
-        top_torque = theta * top_stiffness - r_top @ (rhs + bit_modes @ bit_force)
+        top_torque = theta * top_stiffness
+        for i in range(nq):
+            x = rhs[i] + bit_modes[i, AXIAL] * bit_force[AXIAL]
+            top_torque -= r_top[i] * (x + bit_modes[i, ROTATION] * bit_force[ROTATION])
         commit_step(
             q,
             v,

@@ -41,12 +41,37 @@ def _diagonal_row(block: np.ndarray) -> np.ndarray:
 def paired_blocks(blocks: tuple) -> tuple:
     """Family blocks (axial, torsional, y, z) with the z block emptied when it equals the y
     block to ``PAIR_TOLERANCE`` relative to the largest entry, and the blocks diagonal to
-    ``DIAGONAL_TOLERANCE`` held as their diagonal (module docstring)."""
+    ``DIAGONAL_TOLERANCE`` held as their diagonal (module docstring); a fifth entry holds the
+    y block transposed (contiguous) when it serves both planes as a full block, for
+    ``rows_product``, else it is empty."""
     by, bz = blocks[2], blocks[3]
     scale = np.abs(by).max() if by.size else 0.0
     if by.shape == bz.shape and np.all(np.abs(by - bz) <= PAIR_TOLERANCE * scale):
         blocks = (*blocks[:3], np.zeros((0, 0)))
-    return tuple(_diagonal_row(b) for b in blocks)
+    held = tuple(_diagonal_row(b) for b in blocks)
+    paired = held[3].size == 0 and held[2].shape[0] == by.shape[0]
+    return (*held, np.ascontiguousarray(held[2].T) if paired else np.zeros((0, 0)))
+
+
+@njit(cache=True, fastmath=CONTRACT)
+def rows_product(x, m):
+    """x (c, n) @ m (n, k). Up to SMALL_ROWS rows, each row of the result is the sum of the
+    rows of m in order, two rows of x per pass over m (vectorized along k): twice as fast as
+    BLAS at two rows; BLAS beyond."""
+    c = x.shape[0]
+    if c > SMALL_ROWS:
+        return x @ m
+    out = np.zeros((c, m.shape[1]))
+    for j in range(0, c, 2):
+        pair = min(j + 1, c - 1)  # an odd last row: its pair is itself, with zero weights
+        for i in range(x.shape[1]):
+            s0 = x[j, i]
+            s1 = x[pair, i] if pair > j else 0.0
+            for col in range(m.shape[1]):
+                mv = m[i, col]
+                out[j, col] += s0 * mv
+                out[pair, col] += s1 * mv
+    return out
 
 
 @njit(cache=True)
@@ -87,47 +112,24 @@ def block_rows(blocks, idx, x):
         return out
     if blocks[3].size == 0 and iz.size > 0:
         ny, nz = iy.size, iz.size
-        # columns 2 r, 2 r + 1: the planes of row r (BLAS gets the block itself, not its
-        # transposed view: faster here)
-        stacked = np.zeros((ny, 2 * rows))
+        stacked = np.zeros((2 * rows, ny))  # rows 2 r, 2 r + 1: the planes of row r
         for r in range(rows):
             for k in range(ny):
-                stacked[k, 2 * r] = x[r, iy[k]]
+                stacked[2 * r, k] = x[r, iy[k]]
             for k in range(nz):
-                stacked[k, 2 * r + 1] = x[r, iz[k]]
-        prod = blocks[2] @ stacked
+                stacked[2 * r + 1, k] = x[r, iz[k]]
+        prod = rows_product(stacked, blocks[4])
         for r in range(rows):
             for k in range(ny):
-                out[r, iy[k]] = prod[k, 2 * r]
+                out[r, iy[k]] = prod[2 * r, k]
             for k in range(nz):
-                out[r, iz[k]] = prod[k, 2 * r + 1]
+                out[r, iz[k]] = prod[2 * r + 1, k]
         return out
     out[:, iy] = np.ascontiguousarray(x[:, iy]) @ blocks[2].T
     if blocks[3].shape[0] != iz.size:
         _scaled_rows(blocks[3], iz, x, out)
     elif iz.size:
         out[:, iz] = np.ascontiguousarray(x[:, iz]) @ blocks[3].T
-    return out
-
-
-@njit(cache=True, fastmath=CONTRACT)
-def rows_product(x, m):
-    """x (c, n) @ m (n, k). Up to SMALL_ROWS rows, each row of the result is the sum of the
-    rows of m in order, two rows of x per pass over m (vectorized along k): twice as fast as
-    BLAS at two rows; BLAS beyond."""
-    c = x.shape[0]
-    if c > SMALL_ROWS:
-        return x @ m
-    out = np.zeros((c, m.shape[1]))
-    for j in range(0, c, 2):
-        pair = min(j + 1, c - 1)  # an odd last row: its pair is itself, with zero weights
-        for i in range(x.shape[1]):
-            s0 = x[j, i]
-            s1 = x[pair, i] if pair > j else 0.0
-            for col in range(m.shape[1]):
-                mv = m[i, col]
-                out[j, col] += s0 * mv
-                out[pair, col] += s1 * mv
     return out
 
 

@@ -156,11 +156,14 @@ def commit_step(
     top multiplier), and the counters."""
     a0, a1, beta, gamma, _ = coef
     theta, new_speed, wob0, mode, w_guess, contraction, wob_guess, wob, wob_raw, tob, mult = values
-    vk = a1 * (qk - q) + vel_history
-    ak = a0 * (qk - q - dt * v) - (0.5 / beta - 1.0) * a
-    q[:] = qk
-    v[:] = vk
-    a[:] = ak
+    bit_u = 0.0
+    for i in range(q.size):
+        dq = qk[i] - q[i]
+        ak = a0 * (dq - dt * v[i]) - (0.5 / beta - 1.0) * a[i]
+        v[i] = a1 * dq + vel_history[i]
+        a[i] = ak
+        q[i] = qk[i]
+        bit_u += bit_rows[AXIAL, i] * qk[i]
     touching[:] = new_touching
     state[TIME] += dt
     state[TOP_ANGLE] = theta
@@ -169,7 +172,7 @@ def commit_step(
     state[STATIC_WOB] = wob0
     state[BIT_CONTACT] = mode
     if mode != OFF_BOTTOM:
-        state[HOLE] = max(state[HOLE], (bit_rows @ qk)[AXIAL])
+        state[HOLE] = max(state[HOLE], bit_u)
     state[BIT_SPEED_GUESS] = w_guess
     state[CONTRACTION] = contraction
     state[MEAN_WOB_GUESS] = wob_guess

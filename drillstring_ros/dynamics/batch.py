@@ -21,7 +21,7 @@ from drillstring_ros.dynamics.batch_record import (
 from drillstring_ros.dynamics.batch_steps import run_batch_steps
 from drillstring_ros.dynamics.simulator import Simulator, SolverError
 
-_ROWS = ('_q', '_v', '_a', '_st', '_counters', '_touching', '_drive')
+_ROWS = ('_q', '_v', '_a', '_fields', '_st', '_counters', '_touching', '_drive')
 
 
 class Batch:
@@ -90,6 +90,7 @@ class Batch:
             rows['_q'],
             rows['_v'],
             rows['_a'],
+            rows['_fields'],
             rows['_st'],
             rows['_counters'],
             rows['_touching'],

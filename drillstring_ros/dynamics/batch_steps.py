@@ -6,7 +6,7 @@ constrained solve) are matrix-matrix products; the element kernel, the bit law (
 Newton) and the fixed-point bookkeeping run per row, each row with its own iteration count: a
 row whose fixed point has stopped is frozen and leaves the products. A row therefore depends on
 the others only through the round-off of a matrix-matrix product against a matrix-vector one.
-The nodal fields of Q, V, A are kept beside them, as in ``run_steps``.
+The rows' nodal fields are advanced with them, as in ``run_steps``.
 """
 
 from __future__ import annotations
@@ -23,9 +23,11 @@ from drillstring_ros.dynamics.state import (
     HOLE,
     LAST_RAW_WOB,
     MEAN_WOB_GUESS,
+    STEPS,
     UNMEASURED_STEPS,
 )
 from drillstring_ros.dynamics.step_parts import (
+    REPROJECT_STEPS,
     ROTATION,
     _bit_forces,
     accepted,
@@ -41,6 +43,7 @@ def run_batch_steps(
     Q,
     V,
     A,
+    fields,
     state,
     counters,
     touching,
@@ -69,7 +72,8 @@ def run_batch_steps(
     """Advance the rows r with ``failed[r]`` False by up to ``n_steps`` steps of dt, in place.
 
     Arguments as ``integrator.run_steps``, one row per realization: Q, V, A (R, n), state
-    (R, N_STATE), counters (R, N_COUNTERS), touching (R, n_nodes), drive (R, k); ``germs``
+    (R, N_STATE), counters (R, N_COUNTERS), touching (R, n_nodes), drive (R, k), fields
+    (R, 3, 6 n_nodes) the nodal fields of each row's q, v, a; ``germs``
     (R, 3) the germ entries (g11, g12, g22). A row whose step fails (no convergence, bit solve
     failure) gets ``failed[r]`` True and stays at its last good step; the call then returns
     after that step. Returns the number of steps taken by the rows that did not fail.
@@ -80,10 +84,8 @@ def run_batch_steps(
     new_touching = np.zeros(touching.shape, dtype=np.bool_)
     new_drive = drive.copy()
     fam = force_args[0]
-    rows = Q.shape[0]
-    fields = nodal_rows(np.vstack((Q, V, A)), fam)  # the nodal fields of Q, V, A by row
-    nd_q, nd_v, nd_a = fields[:rows], fields[rows : 2 * rows], fields[2 * rows :]
-    nf = fields.shape[1]
+    nd_q, nd_v, nd_a = fields[:, 0], fields[:, 1], fields[:, 2]
+    nf = fields.shape[2]
     for n in range(n_steps):
         live = np.flatnonzero(~failed)
         m = live.size
@@ -261,15 +263,25 @@ def run_batch_steps(
                 iters[j],
                 unmeasured[j],
             )
+        # The nodal fields of the rows that took the step (the integrator module docstring).
+        nd_k[:] = nodal_rows(qk, fam)
+        fresh = np.zeros(m, dtype=np.bool_)
+        for j in range(m):
+            r = live[j]
+            fresh[j] = not failed[r] and counters[r, STEPS] % REPROJECT_STEPS == 0
+            if failed[r] or fresh[j]:
+                continue
+            for i in range(nf):
+                dd = nd_k[j, i] - nd_q[r, i]
+                nd_a[r, i] = a0 * (dd - dt * nd_v[r, i]) - (0.5 / beta - 1.0) * nd_a[r, i]
+                nd_v[r, i] = a1 * dd + nd_vh[j, i]
+                nd_q[r, i] = nd_k[j, i]
+        rows = live[fresh]
+        if rows.size:  # projected afresh, in one product
+            again = nodal_rows(np.vstack((Q[rows], V[rows], A[rows])), fam)
+            for j in range(rows.size):
+                for k in range(3):
+                    fields[rows[j], k] = again[k * rows.size + j]
         if stop:
             return n + 1
-        if n + 1 < n_steps:
-            nd_k[:] = nodal_rows(qk, fam)
-            for j in range(m):
-                r = live[j]
-                for i in range(nf):
-                    dd = nd_k[j, i] - nd_q[r, i]
-                    nd_a[r, i] = a0 * (dd - dt * nd_v[r, i]) - (0.5 / beta - 1.0) * nd_a[r, i]
-                    nd_v[r, i] = a1 * dd + nd_vh[j, i]
-                    nd_q[r, i] = nd_k[j, i]
     return n_steps

@@ -24,8 +24,13 @@ the predictor or the bit's on-bottom state differs from the last step's.
 
 The nonlinear forces take the nodal fields of the iterate (displacement, velocity and
 acceleration), linear in the coordinates: the loop keeps the nodal fields of q, v and a beside
-them, projected once per call and advanced by the same Newmark formulas, so that the predictor's
-fields cost no product and an iteration projects only its new displacement.
+them (part of the state: ``fields``) and advances them by the same Newmark formulas, so that
+the predictor's fields cost no product and an iteration projects only its new displacement.
+That recursion has no feedback (the modal one has the equations of motion), so its rounding
+grows with the steps (a0 times the rounding of the large nodal twists, at every step): the
+fields are projected afresh after every step whose count is a multiple of ``REPROJECT_STEPS``
+(8: the nodal accelerations stay within about 1e-8 of a fresh projection, relative to their
+largest). A run is the same, bit for bit, however it is split into calls.
 
 The state vector and the counters are indexed by the names of ``dynamics.state``.
 """
@@ -40,6 +45,7 @@ from numba import njit
 
 from drillstring_ros.dynamics.projection import (
     block_rows,
+    nodal_fields,
     nodal_forces_rows,
     nodal_rows,
     paired_blocks,
@@ -51,10 +57,12 @@ from drillstring_ros.dynamics.state import (
     HOLE,
     LAST_RAW_WOB,
     MEAN_WOB_GUESS,
+    STEPS,
     UNMEASURED_STEPS,
 )
 from drillstring_ros.dynamics.step_parts import (
     AXIAL,
+    REPROJECT_STEPS,
     ROTATION,
     _bit_forces,
     accepted,
@@ -144,6 +152,7 @@ def run_steps(
     q,
     v,
     a,
+    fields,
     state,
     counters,
     touching,
@@ -169,6 +178,8 @@ def run_steps(
     force_args,
 ):
     """Advance up to ``n_steps`` steps of size dt in place; returns the number of good steps.
+    ``fields`` (3, 6 n_nodes) are the nodal fields of q, v, a (``projection.nodal_fields``),
+    advanced with them.
 
     A step whose fixed point does not converge in ``max_iter`` iterations (or whose bit solve
     fails) is not applied: the state stays at the last good step and the count is returned.
@@ -192,10 +203,9 @@ def run_steps(
     vel_history = np.empty(nq)
     mass_history = np.empty(nq)
     damping_history = np.empty(nq)
-    # The nodal fields of q, v, a (projection.nodal_rows; module docstring).
+    # The nodal fields of q, v, a (module docstring).
     fam = force_args[0]
-    fields = nodal_rows(np.vstack((q.reshape(1, -1), v.reshape(1, -1), a.reshape(1, -1))), fam)
-    nd_q, nd_v, nd_a = fields[0].copy(), fields[1].copy(), fields[2].copy()
+    nd_q, nd_v, nd_a = fields[0], fields[1], fields[2]
     nf = nd_q.size
     nd_k = np.empty((1, nf))  # of the iterate: displacement, velocity, acceleration
     nd_vk = np.empty((1, nf))
@@ -333,7 +343,9 @@ def run_steps(
             iters,
             unmeasured,
         )
-        if n + 1 < n_steps:
+        if counters[STEPS] % REPROJECT_STEPS == 0:
+            fields[:] = nodal_fields(q, v, a, fam)
+        else:
             nd_k[:] = nodal_rows(qk.reshape(1, -1), fam)
             for i in range(nf):
                 dd = nd_k[0, i] - nd_q[i]

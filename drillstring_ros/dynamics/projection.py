@@ -167,6 +167,12 @@ def nodal_rows(x, fam):
     return out
 
 
+@njit(cache=True)
+def nodal_fields(q, v, a, fam):
+    """The nodal fields (3, 6 n_nodes) of one realization's q, v, a (``nodal_rows``)."""
+    return nodal_rows(np.vstack((q.reshape(1, -1), v.reshape(1, -1), a.reshape(1, -1))), fam)
+
+
 @njit(cache=True, fastmath=CONTRACT)
 def nodal_forces_rows(d, vel, acc, fam, packed, sections, contact, flags, work, touching):
     """Reduced nonlinear forces (R, n) of nodal fields (``nodal_rows`` layout, (R, 6 n_nodes)

@@ -31,6 +31,7 @@ from drillstring_ros.dynamics.integrator import (
     step_operators,
 )
 from drillstring_ros.dynamics.periods import N_RECORD, record_state, run_periods
+from drillstring_ros.dynamics.projection import nodal_fields
 from drillstring_ros.dynamics.solver import SolverError, SolverStats, record_sample
 from drillstring_ros.dynamics.top_drive import drive_params, drive_state
 from drillstring_ros.model.assembly import unit_geometric_stiffness
@@ -158,6 +159,7 @@ class Simulator:
         rhs = f + self._bit_modes @ np.array([f_u, -tob0]) - self._Cr @ v - self._Kr @ q
         acc, mu = bordered_solve(self._Mr, self._top_modes, rhs)
         self._q, self._v, self._a = q, v, np.ascontiguousarray(acc)
+        self._fields = nodal_fields(self._q, self._v, self._a, tuple(self.forces.fam))
         self._touching = touching
         hole = float((self._bit_modes.T @ q)[AXIAL])
         self._hole0 = hole
@@ -303,6 +305,7 @@ class Simulator:
             self._q,
             self._v,
             self._a,
+            self._fields,
             self._st,
             self._counters,
             self._touching,

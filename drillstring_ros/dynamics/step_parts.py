@@ -37,6 +37,7 @@ BIT_TOL = 1.0e-9
 BIT_MAX_ITER = 60
 AXIAL, ROTATION = 0, 1  # columns of B: the bit's axial and rotation DOFs
 REMEASURE_STEPS = 8  # most steps accepted on one measurement of the contraction factor
+REPROJECT_STEPS = 8  # steps between fresh projections of the nodal fields (integrator docstring)
 
 
 @njit(cache=True)

@@ -11,6 +11,7 @@ import argparse
 import time
 
 import numpy as np
+from numba import njit
 from threadpoolctl import threadpool_limits
 
 import drillstring_ros as ds
@@ -18,18 +19,62 @@ from drillstring_ros.config import replace
 from drillstring_ros.dynamics.batch import Batch
 from drillstring_ros.dynamics.bitrock import solve_on_bottom
 from drillstring_ros.dynamics.element_forces import nodal_forces
-from drillstring_ros.dynamics.integrator import block_matvec
-from drillstring_ros.dynamics.projection import modal_forces_rows
+from drillstring_ros.dynamics.projection import (
+    block_rows,
+    nodal_fields,
+    nodal_forces_rows,
+    nodal_rows,
+)
+from drillstring_ros.dynamics.step_parts import REPROJECT_STEPS
+
+REPEAT = 5000  # calls per timed compiled loop
 
 
-def per_call(fn, repeat: int) -> float:
-    """Mean wall time of one call, s (best of three batches)."""
+@njit
+def _kernel_loop(n, d, vel, acc, packed, sections, contact, flags, work, touching):
+    for _ in range(n):
+        nodal_forces(d, vel, acc, packed, sections, contact, flags, work, touching)
+
+
+@njit
+def _forces_loop(n, fields, force_args, touching):
+    for _ in range(n):
+        nodal_forces_rows(fields[0:1], fields[1:2], fields[2:3], *force_args, touching)
+
+
+@njit
+def _nodal_loop(n, q, fam):
+    for _ in range(n):
+        nodal_rows(q, fam)
+
+
+@njit
+def _fields_loop(n, q, v, a, fam):
+    for _ in range(n):
+        nodal_fields(q, v, a, fam)
+
+
+@njit
+def _solve_loop(n, blocks, idx, x):
+    for _ in range(n):
+        block_rows(blocks, idx, x)
+
+
+@njit
+def _bit_loop(n, wmat, law_p, law_g):
+    for _ in range(n):
+        solve_on_bottom(2.6e-3, 5.0, wmat, 1e5, law_p, law_g, 5.0, 1e5, 1e-9, 60)
+
+
+def per_call(loop, *args) -> float:
+    """Time of one call in the compiled ``loop`` (its first argument the count), s: the best
+    of three runs of REPEAT calls, after one call to compile it."""
+    loop(1, *args)
     best = np.inf
     for _ in range(3):
-        t = time.perf_counter()
-        for _ in range(repeat):
-            fn()
-        best = min(best, (time.perf_counter() - t) / repeat)
+        t = time.thread_time()
+        loop(REPEAT, *args)
+        best = min(best, (time.thread_time() - t) / REPEAT)
     return best
 
 
@@ -96,50 +141,34 @@ def main() -> None:
         t = time.perf_counter()
         sim = ds.Simulator(cfg)
         build = time.perf_counter() - t
-        sim.step(0.05)  # compile / load the cached kernels
+        period_steps = round(0.01 / sim.dt)
+        sim.periods(2, period_steps)  # compile / load the cached kernels
+        start, steps0 = sim.time, sim.stats.steps
         t = time.perf_counter()
         cpu = time.thread_time()
-        k = 0
-        while sim.time < args.duration - 1e-9:
-            k += 1
-            sim.step(0.05 + k * 0.01)
+        while sim.time < args.duration - 1e-9:  # as the offline run: periods in compiled calls
+            sim.periods(min(100, round((args.duration - sim.time) / 0.01)), period_steps)
         wall = time.perf_counter() - t
-        step_cpu = (time.thread_time() - cpu) / sim.stats.steps
-        simulated = sim.time - 0.05
+        steps = sim.stats.steps - steps0
+        step_cpu = (time.thread_time() - cpu) / steps
+        simulated = sim.time - start
         stats = sim.stats
-        step_cost = wall / stats.steps
+        step_cost = wall / steps
 
         f = sim.forces
+        fam = tuple(f.fam)
         q, v, a = sim._q.copy(), sim._v.copy(), sim._a.copy()
-        touch = np.zeros(len(f.gap), dtype=np.bool_)
-        rows = (q.reshape(1, -1), v.reshape(1, -1), a.reshape(1, -1), *f.args(), touch[None])
-        t_modal = per_call(lambda: modal_forces_rows(*rows), 2000)
-        fam = f.fam
-
-        def fields(cols, modes):
-            return modes[:, : cols.size] @ np.stack([q[cols], v[cols], a[cols]], axis=1)
-
-        ua = fam.phi_axial @ q[fam.axial]
-        ut = fields(fam.torsional, fam.phi_torsional)
-        uy = fields(fam.lateral_y, fam.phi_lateral)
-        uz = fam.rotation_sign[:, None] * fields(fam.lateral_z, fam.phi_lateral)
-        work = f.work
-        t_kernel = per_call(
-            lambda: nodal_forces(
-                ua, ut, uy, uz, f.packed, f.sections, f.args()[3], f.flags, work, touch
-            ),
-            2000,
-        )
+        fields = nodal_fields(q, v, a, fam)
+        touch = np.zeros((1, len(f.gap)), dtype=np.bool_)
+        kernel_args = (f.packed, f.sections, f.args()[3], f.flags, f.work, touch[0])
+        t_kernel = per_call(_kernel_loop, fields[0], fields[1], fields[2], *kernel_args)
+        t_forces = per_call(_forces_loop, fields, f.args(), touch)
+        t_nodal = per_call(_nodal_loop, q.reshape(1, -1), fam)
+        t_fields = per_call(_fields_loop, q, v, a, fam)
         ops = sim._operators(sim.dt)
-        rhs = np.random.default_rng(0).normal(size=q.size)
-        t_solve = per_call(lambda: block_matvec(ops.P_blocks, sim._idx, rhs) + ops.c * 1.0, 5000)
-        law = sim.law
-        t_bit = per_call(
-            lambda: solve_on_bottom(
-                2.6e-3, 5.0, ops.Wb, 1e5, law.params, law.germ, 5.0, 1e5, 1e-9, 60
-            ),
-            5000,
-        )
+        rhs = np.random.default_rng(0).normal(size=(1, q.size))
+        t_solve = per_call(_solve_loop, ops.P_blocks, sim._idx, rhs)
+        t_bit = per_call(_bit_loop, ops.Wb, sim.law.params, sim.law.germ)
     us = 1e6
     print(
         f'model: {sim.basis.n_modes} modes, {len(sim.node_positions) - 1} elements, '
@@ -150,18 +179,22 @@ def main() -> None:
         f'{simulated / wall:.1f} (target >= 5, aim 20)'
     )
     print(
-        f'per step {step_cost * us:.1f} us, {stats.mean_iterations:.2f} fixed-point iterations '
-        f'per step (max {stats.max_iterations}), {stats.halvings} halvings'
+        f'per step {step_cost * us:.1f} us ({step_cpu * us:.1f} us of CPU), '
+        f'{stats.mean_iterations:.2f} fixed-point iterations per step '
+        f'(max {stats.max_iterations}), {stats.halvings} halvings'
     )
-    print('per iteration:')
-    print(f'  nonlinear forces (kernel)          {t_kernel * us:7.1f} us')
-    print(f'  modal <-> nodal projections        {(t_modal - t_kernel) * us:7.1f} us')
-    print(f'  constrained solve (P r + c theta)  {t_solve * us:7.1f} us')
-    print(f'  bit-rock Newton solve              {t_bit * us:7.1f} us')
-    rest = step_cost - stats.mean_iterations * (t_modal + t_solve + t_bit)
-    print(
-        f'per step, outside the iterations (history, updates, call overhead) {rest * us:7.1f} us'
-    )
+    it = stats.mean_iterations
+    print('per iteration (each part timed alone in a compiled loop):')
+    print(f'  element kernel (C loop, contact)             {t_kernel * us:7.1f} us')
+    print(f'  forces back on the modes                     {(t_forces - t_kernel) * us:7.1f} us')
+    print(f'  constrained solve (P blocks)                 {t_solve * us:7.1f} us')
+    print(f'  bit-rock Newton solve                        {t_bit * us:7.1f} us')
+    print('per step:')
+    print(f'  nodal displacement of the iterate, x {it:.2f}   {t_nodal * us:7.1f} us')
+    print(f'  fresh nodal fields, every {REPROJECT_STEPS} steps          {t_fields * us:7.1f} us')
+    parts = it * (t_forces + t_solve + t_bit + t_nodal) + t_fields / REPROJECT_STEPS
+    rest = step_cpu - parts
+    print(f'  the rest (history, updates, bookkeeping)     {rest * us:7.1f} us')
     work, floor = floor_per_step(sim, stats.mean_iterations)
     print(
         f'floating-point work {work / 1e3:.0f} kflop per step: floor {floor * us:.1f} us of CPU '

@@ -50,7 +50,7 @@ _DOUBLES = types.CPointer(types.float64)
 element_loop = types.ExternalFunction(
     'ds_element_forces',
     types.void(
-        types.int64, types.int64, *[_DOUBLES] * 6, types.int64, types.int64, *[_DOUBLES] * 4
+        types.int64, types.int64, *[_DOUBLES] * 5, types.int64, types.int64, *[_DOUBLES] * 4
     ),
 )
 c_sincos = types.ExternalFunction(
@@ -84,14 +84,13 @@ def sincos(x, sn, cs):
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def nodal_forces(ua, ut, uy, uz, packed, sections, contact, flags, out, touching):
-    """Nodal nonlinear forces from nodal fields (columns: displacement, velocity, acceleration).
-
-    ua (n_nodes,) the axial displacement (its rates enter no term); ut (n_nodes, 3); uy, uz
-    (2 n_nodes, 3) interleaved (v, θz) and (w, θy), all C-contiguous. ``packed`` is
-    ``pack_tables``, ``sections`` (n_el, 6) the section constants YOUNG..DENSITY by element,
-    ``contact`` a ``ContactLaw`` as a plain tuple. Outputs ``out`` = (fa, ft (n_nodes,), fy,
-    fz (2 n_nodes,)) and touching (n_nodes,) are overwritten.
+def nodal_forces(d, vel, acc, packed, sections, contact, flags, out, touching):
+    """Nodal nonlinear forces from the nodal displacement, velocity and acceleration fields d,
+    vel, acc (``projection.nodal_rows`` layout, contiguous (6 n_nodes,) each: u, θx, then the
+    interleaved (v, θz) and (w, θy)). ``packed`` is ``pack_tables``, ``sections`` (n_el, 6) the
+    section constants YOUNG..DENSITY by element, ``contact`` a ``ContactLaw`` as a plain tuple.
+    Outputs ``out`` = (fa, ft (n_nodes,), fy, fz (2 n_nodes,)) and touching (n_nodes,) are
+    overwritten.
     """
     gap, radius, lat_free, k_ip, mu, eps = contact
     fa, ft, fy, fz = out
@@ -106,10 +105,9 @@ def nodal_forces(ua, ut, uy, uz, packed, sections, contact, flags, out, touching
             packed.shape[1],
             packed.ctypes,
             sections.ctypes,
-            ua.ctypes,
-            ut.ctypes,
-            uy.ctypes,
-            uz.ctypes,
+            d.ctypes,
+            vel.ctypes,
+            acc.ctypes,
             int(flags[FINITE_STRAIN]),
             int(flags[GYROSCOPIC]),
             fa.ctypes,
@@ -117,12 +115,13 @@ def nodal_forces(ua, ut, uy, uz, packed, sections, contact, flags, out, touching
             fy.ctypes,
             fz.ctypes,
         )
-    for i in range(ua.shape[0]):
+    n = fa.size
+    for i in range(n):
         touching[i] = False
         if not lat_free[i]:
             continue
-        vy = uy[2 * i, 0]
-        wz = uz[2 * i, 0]
+        vy = d[2 * n + 2 * i]
+        wz = d[4 * n + 2 * i]
         r = math.sqrt(vy * vy + wz * wz)
         pen = r - gap[i]
         if pen > 0.0:
@@ -131,7 +130,7 @@ def nodal_forces(ua, ut, uy, uz, packed, sections, contact, flags, out, touching
                 fn = k_ip * pen
                 fy[2 * i] -= fn * vy / r
                 fz[2 * i] -= fn * wz / r
-                txd = ut[i, 1]
+                txd = vel[n + i]
                 ft[i] -= mu * fn * radius[i] * txd / math.sqrt(txd * txd + eps * eps)
 
 

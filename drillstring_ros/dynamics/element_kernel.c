@@ -104,49 +104,52 @@ ds_sincos(long long n, const double *x, double *sn, double *cs)
 }
 
 /* Adds the element forces to fa, ft (n_el + 1) and fy, fz (2 n_el + 2). packed: n_el x n_chunk
- * chunks of N_ROWS x 4 doubles; consts: n_el x N_CONSTS; ua (n_el + 1); ut (n_el + 1) x 3 and
- * uy, uz (2 n_el + 2) x 3, columns displacement, velocity, acceleration. */
+ * chunks of N_ROWS x 4 doubles; consts: n_el x N_CONSTS; d, v, acc: the nodal displacement,
+ * velocity and acceleration fields (projection.nodal_rows: u, θx on the n = n_el + 1 nodes,
+ * then (v, θz) and (w, θy) interleaved, 6 n values each). */
 CLONES __attribute__((visibility("default"))) void
 ds_element_forces(long long n_el, long long n_chunk, const double *packed, const double *consts,
-                  const double *ua, const double *ut, const double *uy, const double *uz,
+                  const double *d, const double *v, const double *acc,
                   long long finite_strain, long long gyroscopic, double *fa, double *ft,
                   double *fy, double *fz)
 {
     const v4 zero = {0.0, 0.0, 0.0, 0.0};
+    const long long n = n_el + 1;
+    const double *ua = d, *tx = d + n, *txv = v + n, *txa = acc + n;
     for (long long e = 0; e < n_el; e++) {
         const double *k = consts + N_CONSTS * e;
         const double em = k[C_YOUNG], a = k[C_AREA], ii = k[C_INERTIA], ip = k[C_POLAR];
         const double i4 = k[C_QUARTIC], rip = k[C_DENSITY] * ip;
-        const double *t0 = ut + 3 * e, *t1 = ut + 3 * e + 3;
-        const double *y = uy + 6 * e, *z = uz + 6 * e;
+        /* the element's four lateral DOFs in each field: y[j] of the xy plane, z[j] of xz */
+        const long long ly = 2 * n + 2 * e, lz = 4 * n + 2 * e;
         double sfa[2] = {0.0, 0.0}, sft[2] = {0.0, 0.0};
         double sfy[4] = {0.0, 0.0, 0.0, 0.0}, sfz[4] = {0.0, 0.0, 0.0, 0.0};
         for (long long c = 0; c < n_chunk; c++) {
             const double *p = packed + (e * n_chunk + c) * N_ROWS * 4;
 #define ROW(r) load(p + 4 * (r))
             v4 du = ROW(R_DU) * ua[e] + ROW(R_DU + 1) * ua[e + 1];
-            v4 dtx = ROW(R_DTX) * t0[0] + ROW(R_DTX + 1) * t1[0];
-            v4 txd = ROW(R_TX) * t0[1] + ROW(R_TX + 1) * t1[1];
-            v4 txdd = ROW(R_TX) * t0[2] + ROW(R_TX + 1) * t1[2];
+            v4 dtx = ROW(R_DTX) * tx[e] + ROW(R_DTX + 1) * tx[e + 1];
+            v4 txd = ROW(R_TX) * txv[e] + ROW(R_TX + 1) * txv[e + 1];
+            v4 txdd = ROW(R_TX) * txa[e] + ROW(R_TX + 1) * txa[e + 1];
             v4 dv = zero, tz = zero, dtz = zero, tzd = zero, tzdd = zero;
             v4 dw = zero, ty = zero, dty = zero, tyd = zero, tydd = zero;
             for (int j = 0; j < 4; j++) {
-                dv += ROW(R_DV + j) * y[3 * j];
-                tz += ROW(R_TZ + j) * y[3 * j];
-                dtz += ROW(R_DTZ + j) * y[3 * j];
-                tzd += ROW(R_TZ + j) * y[3 * j + 1];
-                tzdd += ROW(R_TZ + j) * y[3 * j + 2];
-                dw += ROW(R_DW + j) * z[3 * j];
-                ty += ROW(R_TY + j) * z[3 * j];
-                dty += ROW(R_DTY + j) * z[3 * j];
-                tyd += ROW(R_TY + j) * z[3 * j + 1];
-                tydd += ROW(R_TY + j) * z[3 * j + 2];
+                dv += ROW(R_DV + j) * d[ly + j];
+                tz += ROW(R_TZ + j) * d[ly + j];
+                dtz += ROW(R_DTZ + j) * d[ly + j];
+                tzd += ROW(R_TZ + j) * v[ly + j];
+                tzdd += ROW(R_TZ + j) * acc[ly + j];
+                dw += ROW(R_DW + j) * d[lz + j];
+                ty += ROW(R_TY + j) * d[lz + j];
+                dty += ROW(R_DTY + j) * d[lz + j];
+                tyd += ROW(R_TY + j) * v[lz + j];
+                tydd += ROW(R_TY + j) * acc[lz + j];
             }
             v4 g_du = zero, g_tx = zero, g_dtx = zero, g_dv = zero, g_dtz = zero;
             v4 g_dw = zero, g_dty = zero, h_tx = zero, h_ty = zero, h_tz = zero;
             if (finite_strain) {
                 v4 sn, cs;
-                sincos4(ROW(R_TX) * t0[0] + ROW(R_TX + 1) * t1[0], &sn, &cs);
+                sincos4(ROW(R_TX) * tx[e] + ROW(R_TX + 1) * tx[e + 1], &sn, &cs);
                 v4 pp = dv * dv + dw * dw;
                 v4 vs = dv * sn - dw * cs, vc = dv * cs + dw * sn;
                 v4 s_t = dtz * vs - dty * vc;

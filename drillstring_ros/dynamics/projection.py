@@ -184,28 +184,13 @@ def nodal_forces_rows(d, vel, acc, fam, packed, sections, contact, flags, work, 
     n = ia.size + it.size + iy.size + iz.size
     n_nodes = phia.shape[0]
     ny, nz = iy.size, iz.size
-    ut = np.empty((n_nodes, 3))
-    uy = np.empty((2 * n_nodes, 3))
-    uz = np.empty((2 * n_nodes, 3))
     back = np.empty((2 * rows, 2 * n_nodes))  # rows: (xy, xz) plane of each row
     f = np.zeros((rows, n))
     for r in range(rows):
-        for i in range(n_nodes):
-            j = n_nodes + i
-            ut[i, 0] = d[r, j]
-            ut[i, 1] = vel[r, j]
-            ut[i, 2] = acc[r, j]
-        for i in range(2 * n_nodes):
-            j = 2 * n_nodes + i
-            uy[i, 0] = d[r, j]
-            uy[i, 1] = vel[r, j]
-            uy[i, 2] = acc[r, j]
-            j += 2 * n_nodes
-            uz[i, 0] = d[r, j]
-            uz[i, 1] = vel[r, j]
-            uz[i, 2] = acc[r, j]
-        ua = np.ascontiguousarray(d[r, :n_nodes])
-        nodal_forces(ua, ut, uy, uz, packed, sections, contact, flags, work, touching[r])
+        dr = np.ascontiguousarray(d[r])  # (no copy of a row of a contiguous array)
+        vr = np.ascontiguousarray(vel[r])
+        ar = np.ascontiguousarray(acc[r])
+        nodal_forces(dr, vr, ar, packed, sections, contact, flags, work, touching[r])
         for i in range(2 * n_nodes):
             back[2 * r, i] = fy[i]
             back[2 * r + 1, i] = sign[i] * fz[i]

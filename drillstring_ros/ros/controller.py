@@ -52,12 +52,14 @@ def run_node(make: Callable[[], Node], argv: list[str] | None = None) -> int:
             return EXIT_STARTUP
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        try:
-            executor.spin()
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
-        return EXIT_OK
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):  # the signal, at any point
+        pass
+    except RuntimeError:  # rclpy's RCLError: the signal's shutdown raced the executor's wait
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    return EXIT_OK

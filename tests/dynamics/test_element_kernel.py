@@ -63,12 +63,14 @@ def reference(forces, ua, ut, uy, uz) -> tuple[np.ndarray, ...]:
 
 
 def kernel(forces, ua, ut, uy, uz) -> tuple[np.ndarray, ...]:
-    """fa, ft, fy, fz of nodal_forces (the finite-strain and gyroscopic terms, no contact)."""
+    """fa, ft, fy, fz of nodal_forces (the finite-strain and gyroscopic terms, no contact), its
+    fields laid out as projection.nodal_rows does (u, θx, (v, θz), (w, θy))."""
     flags = np.array([True, True, False])
     out = tuple(np.zeros_like(w) for w in forces.work)
     touching = np.zeros(ua.size, dtype=np.bool_)
     contact = forces.args()[3]
-    nodal_forces(ua, ut, uy, uz, forces.packed, forces.sections, contact, flags, out, touching)
+    d, vel, acc = (np.concatenate([ua * (c == 0), ut[:, c], uy[:, c], uz[:, c]]) for c in range(3))
+    nodal_forces(d, vel, acc, forces.packed, forces.sections, contact, flags, out, touching)
     return out
 
 

@@ -27,8 +27,8 @@ MSG_SOURCES := msg_defs/CMakeLists.txt msg_defs/package.xml \
 	$(wildcard msg_defs/msg/*.msg msg_defs/srv/*.srv)
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/drillstring_ros scripts/sim \
 	$(wildcard launch/*.launch.py layouts/*.json) \
-	$(shell find drillstring_ros -type f \( -name '*.py' -o -name '*.yaml' -o -name '*.xml' -o -name '*.c' \) \
-		-not -path '*/__pycache__/*' 2>/dev/null)
+	$(shell find drillstring_ros -type f \( -name '*.py' -o -name '*.yaml' -o -name '*.xml' \
+		-o -name '*.c' \) -not -path '*/__pycache__/*' 2>/dev/null)
 
 TARGETS := help setup sim test test-noble setup-noble test-msgs lint format bench soak loadtest \
 	recordings stickslip controls convergence validation clean

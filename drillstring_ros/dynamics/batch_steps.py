@@ -33,6 +33,9 @@ from drillstring_ros.dynamics.step_parts import (
     accepted,
     begin_step,
     commit_step,
+    newmark_commit,
+    newmark_predictor,
+    newmark_rates,
 )
 
 
@@ -84,7 +87,6 @@ def run_batch_steps(
     new_touching = np.zeros(touching.shape, dtype=np.bool_)
     new_drive = drive.copy()
     fam = force_args[0]
-    nd_q, nd_v, nd_a = fields[:, 0], fields[:, 1], fields[:, 2]
     nf = fields.shape[2]
     for n in range(n_steps):
         live = np.flatnonzero(~failed)
@@ -108,12 +110,8 @@ def run_batch_steps(
         nd_k = np.empty((m, nf))  # of the iterates, and of vel_history
         nd_vh = np.empty((m, nf))
         for j in range(m):
-            r = live[j]
-            for i in range(nf):
-                nd_vh[j, i] = (1.0 - gamma / beta) * nd_v[r, i] + dt * (
-                    1.0 - gamma / (2.0 * beta)
-                ) * nd_a[r, i]
-                nd_k[j, i] = nd_q[r, i] + dt * nd_v[r, i] + 0.5 * dt * dt * nd_a[r, i]
+            row = fields[live[j]]  # its q, v, a fields
+            newmark_predictor(row[0], row[1], row[2], coef, dt, nd_k[j], nd_vh[j])
         bit_disp_start = q @ bit_modes
         bit_vel_history = vel_history @ bit_modes
         rhs = history.copy()
@@ -141,12 +139,9 @@ def run_batch_steps(
             dak = np.empty((act.size, nf))
             for i in range(act.size):
                 j = act[i]
-                r = live[j]
-                for k in range(nf):
-                    dd = nd_k[j, k] - nd_q[r, k]
-                    dk[i, k] = nd_k[j, k]
-                    dvk[i, k] = a1 * dd + nd_vh[j, k]
-                    dak[i, k] = a0 * (dd - dt * nd_v[r, k]) - (0.5 / beta - 1.0) * nd_a[r, k]
+                row = fields[live[j]]
+                dk[i] = nd_k[j]
+                newmark_rates(nd_k[j], row[0], row[1], row[2], nd_vh[j], coef, dt, dvk[i], dak[i])
             nt = np.zeros((act.size, touching.shape[1]), dtype=np.bool_)
             rhs_a = nodal_forces_rows(dk, dvk, dak, *force_args, nt)
             for i in range(act.size):
@@ -263,25 +258,27 @@ def run_batch_steps(
                 iters[j],
                 unmeasured[j],
             )
-        # The nodal fields of the rows that took the step (the integrator module docstring).
-        nd_k[:] = nodal_rows(qk, fam)
+        # The nodal fields of the rows that took the step (the integrator module docstring):
+        # advanced, or projected afresh after every REPROJECT_STEPS-th step, each in one product.
         fresh = np.zeros(m, dtype=np.bool_)
+        advanced = np.zeros(m, dtype=np.bool_)
         for j in range(m):
             r = live[j]
             fresh[j] = not failed[r] and counters[r, STEPS] % REPROJECT_STEPS == 0
-            if failed[r] or fresh[j]:
-                continue
-            for i in range(nf):
-                dd = nd_k[j, i] - nd_q[r, i]
-                nd_a[r, i] = a0 * (dd - dt * nd_v[r, i]) - (0.5 / beta - 1.0) * nd_a[r, i]
-                nd_v[r, i] = a1 * dd + nd_vh[j, i]
-                nd_q[r, i] = nd_k[j, i]
+            advanced[j] = not failed[r] and not fresh[j]
+        moved = np.flatnonzero(advanced)
+        if moved.size:
+            shifted = nodal_rows(qk[moved], fam)
+            for i in range(moved.size):
+                j = moved[i]
+                row = fields[live[j]]
+                newmark_commit(row[0], row[1], row[2], shifted[i], nd_vh[j], coef, dt)
         rows = live[fresh]
-        if rows.size:  # projected afresh, in one product
-            again = nodal_rows(np.vstack((Q[rows], V[rows], A[rows])), fam)
+        if rows.size:
+            projected = nodal_rows(np.vstack((Q[rows], V[rows], A[rows])), fam)
             for j in range(rows.size):
                 for k in range(3):
-                    fields[rows[j], k] = again[k * rows.size + j]
+                    fields[rows[j], k] = projected[k * rows.size + j]
         if stop:
             return n + 1
     return n_steps

@@ -68,6 +68,9 @@ from drillstring_ros.dynamics.step_parts import (
     accepted,
     begin_step,
     commit_step,
+    newmark_commit,
+    newmark_predictor,
+    newmark_rates,
 )
 
 
@@ -230,9 +233,7 @@ def run_steps(
         history += block_matvec(Cr_b, idx, damping_history)
         bit_vel_history = np.array((h0, h1))
         bit_disp_start = np.array((b0, b1))
-        for i in range(nf):
-            nd_vh[i] = (1.0 - gamma / beta) * nd_v[i] + dt * (1.0 - gamma / (2.0 * beta)) * nd_a[i]
-            nd_k[0, i] = nd_q[i] + dt * nd_v[i] + 0.5 * dt * dt * nd_a[i]
+        newmark_predictor(nd_q, nd_v, nd_a, coef, dt, nd_k[0], nd_vh)
         mode = state[BIT_CONTACT]
         w_guess = state[BIT_SPEED_GUESS]
         wob_guess = state[MEAN_WOB_GUESS]
@@ -246,10 +247,7 @@ def run_steps(
         unmeasured = counters[UNMEASURED_STEPS]
         for it in range(max_iter):
             iters = it + 1
-            for i in range(nf):
-                dd = nd_k[0, i] - nd_q[i]
-                nd_vk[0, i] = a1 * dd + nd_vh[i]
-                nd_ak[0, i] = a0 * (dd - dt * nd_v[i]) - (0.5 / beta - 1.0) * nd_a[i]
+            newmark_rates(nd_k[0], nd_q, nd_v, nd_a, nd_vh, coef, dt, nd_vk[0], nd_ak[0])
             touching_rows = new_touching.reshape(1, -1)
             f = nodal_forces_rows(nd_k, nd_vk, nd_ak, *force_args, touching_rows)[0]
             for i in range(nq):
@@ -347,11 +345,7 @@ def run_steps(
             fields[:] = nodal_fields(q, v, a, fam)
         else:
             nd_k[:] = nodal_rows(qk.reshape(1, -1), fam)
-            for i in range(nf):
-                dd = nd_k[0, i] - nd_q[i]
-                nd_a[i] = a0 * (dd - dt * nd_v[i]) - (0.5 / beta - 1.0) * nd_a[i]
-                nd_v[i] = a1 * dd + nd_vh[i]
-                nd_q[i] = nd_k[0, i]
+            newmark_commit(nd_q, nd_v, nd_a, nd_k[0], nd_vh, coef, dt)
     return n_steps
 
 

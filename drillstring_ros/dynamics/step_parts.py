@@ -132,6 +132,40 @@ def accepted(it, change, scale, last_change, contraction, unmeasured, tol, same_
 
 
 @njit(cache=True)
+def newmark_predictor(q, v, a, coef, dt, qk, vel_history):
+    """qk, vel_history (overwritten): the predicted displacement q + dt v + dt^2/2 a and the
+    velocity history (1 - gamma/beta) v + dt (1 - gamma/(2 beta)) a of a step from q, v, a."""
+    _, _, beta, gamma, _ = coef
+    for i in range(q.size):
+        vel_history[i] = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
+        qk[i] = q[i] + dt * v[i] + 0.5 * dt * dt * a[i]
+
+
+@njit(cache=True)
+def newmark_rates(qk, q, v, a, vel_history, coef, dt, vk, ak):
+    """vk, ak (overwritten): the Newmark velocity and acceleration at displacement qk of the
+    step from q, v, a (``vel_history`` of ``newmark_predictor``)."""
+    a0, a1, beta, _, _ = coef
+    for i in range(q.size):
+        dq = qk[i] - q[i]
+        vk[i] = a1 * dq + vel_history[i]
+        ak[i] = a0 * (dq - dt * v[i]) - (0.5 / beta - 1.0) * a[i]
+
+
+@njit(cache=True)
+def newmark_commit(q, v, a, qk, vel_history, coef, dt):
+    """q, v, a (in place) advanced to the step's displacement qk, with its Newmark velocity and
+    acceleration (those of ``newmark_rates``)."""
+    a0, a1, beta, _, _ = coef
+    for i in range(q.size):
+        dq = qk[i] - q[i]
+        ak = a0 * (dq - dt * v[i]) - (0.5 / beta - 1.0) * a[i]
+        v[i] = a1 * dq + vel_history[i]
+        a[i] = ak
+        q[i] = qk[i]
+
+
+@njit(cache=True)
 def commit_step(
     q,
     v,
@@ -155,16 +189,11 @@ def commit_step(
     contact flags, the drive and the state slots from ``values`` = (theta, top speed, static
     WOB, bit mode, bit speed guess, contraction, mean WOB guess, WOB, raw WOB, TOB,
     top multiplier), and the counters."""
-    a0, a1, beta, gamma, _ = coef
     theta, new_speed, wob0, mode, w_guess, contraction, wob_guess, wob, wob_raw, tob, mult = values
+    newmark_commit(q, v, a, qk, vel_history, coef, dt)
     bit_u = 0.0
     for i in range(q.size):
-        dq = qk[i] - q[i]
-        ak = a0 * (dq - dt * v[i]) - (0.5 / beta - 1.0) * a[i]
-        v[i] = a1 * dq + vel_history[i]
-        a[i] = ak
-        q[i] = qk[i]
-        bit_u += bit_rows[AXIAL, i] * qk[i]
+        bit_u += bit_rows[AXIAL, i] * q[i]
     touching[:] = new_touching
     state[TIME] += dt
     state[TOP_ANGLE] = theta

@@ -28,7 +28,7 @@ MSG_SOURCES := msg_defs/CMakeLists.txt msg_defs/package.xml \
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/drillstring_ros scripts/sim \
 	$(wildcard launch/*.launch.py layouts/*.json) \
 	$(shell find drillstring_ros -type f \( -name '*.py' -o -name '*.yaml' -o -name '*.xml' \
-		-o -name '*.c' \) -not -path '*/__pycache__/*' 2>/dev/null)
+		-o -name '*.c' -o -name '*.h' \) -not -path '*/__pycache__/*' 2>/dev/null)
 
 TARGETS := help setup sim test test-noble setup-noble test-msgs lint format bench soak loadtest \
 	recordings stickslip controls convergence validation clean

@@ -15,13 +15,16 @@ setup(
     maintainer_email='dev@drillstring.local',
     python_requires='>=3.10',
     packages=find_packages(include=[PACKAGE, f'{PACKAGE}.*']),
-    package_data={PACKAGE: ['defaults.yaml', 'params/*.yaml', 'ros/*.xml', 'dynamics/*.c']},
-    # The element loop of the force kernel in C (a plain shared library, loaded by
-    # dynamics/element_forces.py; no Python header): needs a C compiler, as drillstring_msgs.
+    package_data={
+        PACKAGE: ['defaults.yaml', 'params/*.yaml', 'ros/*.xml', 'dynamics/*.c', 'dynamics/*.h']
+    },
+    # The C loops of the step (a plain shared library, loaded by dynamics/native.py; no Python
+    # header): need a C compiler, as drillstring_msgs.
     ext_modules=[
         Extension(
-            f'{PACKAGE}.dynamics._element_kernel',
-            [f'{PACKAGE}/dynamics/element_kernel.c'],
+            f'{PACKAGE}.dynamics._native',
+            [f'{PACKAGE}/dynamics/element_kernel.c', f'{PACKAGE}/dynamics/rows_product.c'],
+            depends=[f'{PACKAGE}/dynamics/native.h'],
             extra_compile_args=['-O3', '-Wno-psabi'],
             libraries=['m'],
         )

@@ -20,10 +20,11 @@ from drillstring_ros.dynamics.batch import Batch
 from drillstring_ros.dynamics.bitrock import solve_on_bottom
 from drillstring_ros.dynamics.element_forces import nodal_forces
 from drillstring_ros.dynamics.projection import (
-    block_rows,
+    block_rows_into,
     nodal_fields,
-    nodal_forces_rows,
-    nodal_rows,
+    nodal_forces_rows_into,
+    nodal_rows_into,
+    scratch,
 )
 from drillstring_ros.dynamics.step_parts import REPROJECT_STEPS
 
@@ -37,15 +38,17 @@ def _kernel_loop(n, d, vel, acc, packed, sections, contact, flags, work, touchin
 
 
 @njit
-def _forces_loop(n, fields, force_args, touching):
+def _forces_loop(n, fields, force_args, touching, out, work):
     for _ in range(n):
-        nodal_forces_rows(fields[0:1], fields[1:2], fields[2:3], *force_args, touching)
+        nodal_forces_rows_into(
+            fields[0:1], fields[1:2], fields[2:3], *force_args, touching, out, work
+        )
 
 
 @njit
-def _nodal_loop(n, q, fam):
+def _nodal_loop(n, q, fam, out, work):
     for _ in range(n):
-        nodal_rows(q, fam)
+        nodal_rows_into(q, fam, out, work)
 
 
 @njit
@@ -55,9 +58,9 @@ def _fields_loop(n, q, v, a, fam):
 
 
 @njit
-def _solve_loop(n, blocks, idx, x):
+def _solve_loop(n, blocks, idx, x, out, work):
     for _ in range(n):
-        block_rows(blocks, idx, x)
+        block_rows_into(blocks, idx, x, out, work)
 
 
 @njit
@@ -162,12 +165,16 @@ def main() -> None:
         touch = np.zeros((1, len(f.gap)), dtype=np.bool_)
         kernel_args = (f.packed, f.sections, f.args()[3], f.flags, f.work, touch[0])
         t_kernel = per_call(_kernel_loop, fields[0], fields[1], fields[2], *kernel_args)
-        t_forces = per_call(_forces_loop, fields, f.args(), touch)
-        t_nodal = per_call(_nodal_loop, q.reshape(1, -1), fam)
+        work = scratch(1, fam[2].size, fam[4].shape[0])
+        out = np.empty((1, q.size))
+        t_forces = per_call(_forces_loop, fields, f.args(), touch, out, work)
+        t_nodal = per_call(
+            _nodal_loop, q.reshape(1, -1), fam, np.empty((1, fields.shape[1])), work
+        )
         t_fields = per_call(_fields_loop, q, v, a, fam)
         ops = sim._operators(sim.dt)
         rhs = np.random.default_rng(0).normal(size=(1, q.size))
-        t_solve = per_call(_solve_loop, ops.P_blocks, sim._idx, rhs)
+        t_solve = per_call(_solve_loop, ops.P_blocks, sim._idx, rhs, out, work)
         t_bit = per_call(_bit_loop, ops.Wb, sim.law.params, sim.law.germ)
     us = 1e6
     print(

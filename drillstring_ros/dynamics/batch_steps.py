@@ -31,11 +31,13 @@ from drillstring_ros.dynamics.step_parts import (
     ROTATION,
     _bit_forces,
     accepted,
+    all_finite,
     begin_step,
     commit_step,
     newmark_commit,
     newmark_predictor,
     newmark_rates,
+    same_flags,
 )
 
 
@@ -209,7 +211,7 @@ def run_batch_steps(
                     fp[j, 6],
                     unmeasured[j],
                     tol,
-                    fp[j, 0] == state[r, BIT_CONTACT] and np.all(nt[i] == touching[r]),
+                    fp[j, 0] == state[r, BIT_CONTACT] and same_flags(nt[i], touching[r]),
                 )
                 if converged:
                     going[j] = False
@@ -221,7 +223,7 @@ def run_batch_steps(
         stop = False
         for j in range(m):
             r = live[j]
-            if not done[j] or not np.all(np.isfinite(qk[j])):
+            if not done[j] or not all_finite(qk[j]):
                 failed[r] = True
                 stop = True
                 continue

@@ -1,20 +1,19 @@
 """The element kernels of the nonlinear forces (compiled): nodal forces from nodal fields at the
 Gauss points, and the higher-order strain energy (``forces`` module docstring: the terms).
 
-The element loop of the forces is C (``element_kernel.c``, built with the package as the shared
-library ``_element_kernel``): four Gauss points per 4-wide vector of doubles, which LLVM does not
+The element loop of the forces is C (``element_kernel.c``, in the package's library of C loops,
+``native``): four Gauss points per 4-wide vector of doubles, which LLVM does not
 make of this loop in numba; numba calls it by its symbol, so its callers stay in numba's cache.
 """
 
 from __future__ import annotations
 
 import math
-from importlib.machinery import EXTENSION_SUFFIXES
-from pathlib import Path
 
 import numpy as np
-from llvmlite import binding
-from numba import njit, types
+from numba import njit
+
+from drillstring_ros.dynamics.native import c_sincos, element_loop
 
 # Rows of the section constants ``consts`` (n_rows, n_el); row STRAIN + g is u_S' at point g.
 YOUNG, AREA, INERTIA, POLAR, QUARTIC, DENSITY, STRAIN = range(7)
@@ -30,32 +29,6 @@ SINCOS_LIMIT = 1.0e6  # rad; beyond it the kernel's sin and cos are libm's (elem
 # The kernels below let LLVM fuse a product and a sum into one fused multiply-add (one rounding
 # instead of two; 14 % faster here); they reorder no sum.
 CONTRACT = {'contract'}
-
-
-def kernel_library() -> Path:
-    """The built C kernel beside this module; ImportError naming the fix when it is missing."""
-    here = Path(__file__).parent
-    for suffix in EXTENSION_SUFFIXES:
-        path = here / f'_element_kernel{suffix}'
-        if path.is_file():
-            return path
-    raise ImportError(
-        f'the compiled element kernel (_element_kernel*.so) is not in {here}: build the package '
-        '(make setup, pip install or colcon build; it needs a C compiler)'
-    )
-
-
-binding.load_library_permanently(str(kernel_library()))
-_DOUBLES = types.CPointer(types.float64)
-element_loop = types.ExternalFunction(
-    'ds_element_forces',
-    types.void(
-        types.int64, types.int64, *[_DOUBLES] * 5, types.int64, types.int64, *[_DOUBLES] * 4
-    ),
-)
-c_sincos = types.ExternalFunction(
-    'ds_sincos', types.void(types.int64, _DOUBLES, _DOUBLES, _DOUBLES)
-)
 
 
 def pack_tables(tab, weights: np.ndarray, strain: np.ndarray) -> np.ndarray:

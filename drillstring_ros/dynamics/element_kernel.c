@@ -6,7 +6,8 @@
 #include <math.h>
 #include <string.h>
 
-typedef double v4 __attribute__((vector_size(32)));
+#include "native.h"
+
 typedef long long v4i __attribute__((vector_size(32)));
 
 /* Rows of a packed table chunk (element_forces.PACKED_ROWS), each 4 Gauss points wide. */
@@ -36,20 +37,6 @@ enum { C_YOUNG, C_AREA, C_INERTIA, C_POLAR, C_QUARTIC, C_DENSITY, N_CONSTS };
 #define K4 -2.75573143513906633035e-07
 #define K5 2.08757232129817482790e-09
 #define K6 -1.13596475577881948265e-11
-
-/* Function clones for x86-64-v3 (AVX2, FMA) and the baseline, chosen when the library loads. */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define CLONES
-#endif
-
-static inline v4 load(const double *p)
-{
-    v4 r;
-    memcpy(&r, p, sizeof r);
-    return r;
-}
 
 static inline double lane_sum(v4 x) { return (x[0] + x[1]) + (x[2] + x[3]); }
 

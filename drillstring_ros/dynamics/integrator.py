@@ -44,10 +44,10 @@ import numpy as np
 from numba import njit
 
 from drillstring_ros.dynamics.projection import (
-    block_rows,
+    block_rows_into,
     nodal_fields,
-    nodal_forces_rows,
-    nodal_rows,
+    nodal_forces_rows_into,
+    nodal_rows_into,
     paired_blocks,
 )
 from drillstring_ros.dynamics.state import (
@@ -66,11 +66,13 @@ from drillstring_ros.dynamics.step_parts import (
     ROTATION,
     _bit_forces,
     accepted,
+    all_finite,
     begin_step,
     commit_step,
     newmark_commit,
     newmark_predictor,
     newmark_rates,
+    same_flags,
 )
 
 
@@ -113,13 +115,6 @@ def family_blocks(matrix: np.ndarray, idx: tuple) -> tuple:
     if np.any(matrix[~mask] != 0.0):
         raise ValueError('reduced matrix couples two mode families: block products do not apply')
     return paired_blocks(tuple(np.ascontiguousarray(matrix[np.ix_(ix, ix)]) for ix in idx))
-
-
-@njit(cache=True)
-def block_matvec(blocks, idx, x):
-    """Product of a block-diagonal matrix (``family_blocks``) with x (``block_rows`` of one
-    row)."""
-    return block_rows(blocks, idx, x.reshape(1, -1))[0]
 
 
 def step_operators(
@@ -179,10 +174,11 @@ def run_steps(
     tol,
     max_iter,
     force_args,
+    workspace,
 ):
     """Advance up to ``n_steps`` steps of size dt in place; returns the number of good steps.
     ``fields`` (3, 6 n_nodes) are the nodal fields of q, v, a (``projection.nodal_fields``),
-    advanced with them.
+    advanced with them; ``workspace`` is ``step_workspace``, overwritten.
 
     A step whose fixed point does not converge in ``max_iter`` iterations (or whose bit solve
     fails) is not applied: the state stays at the last good step and the count is returned.
@@ -194,26 +190,33 @@ def run_steps(
     N/s.
     """
     a0, a1, beta, gamma, top_stiffness = coef  # NewmarkCoefficients
-    bit_rows = np.ascontiguousarray(bit_modes.T)
-    new_touching = np.zeros(touching.size, dtype=np.bool_)
-    bit_force = np.zeros(2)
+    (
+        bit_rows,
+        new_touching,
+        bit_force,
+        rhs,
+        qk,
+        vel_history,
+        history_terms,
+        history,
+        damping,
+        forces,
+        q_free,
+        bit_vel_history,
+        bit_disp_start,
+        bit_disp_free,
+        bit_speed_free,
+        nd_k,
+        nd_vk,
+        nd_ak,
+        nd_vh,
+        work,
+    ) = workspace
+    touching_rows = new_touching.reshape(1, -1)
     new_drive = drive.copy()
     nq = q.size
-    # The right-hand side, the iterate, the history terms (filled in one pass each, without
-    # temporaries).
-    rhs = np.empty(nq)
-    qk = np.empty(nq)
-    vel_history = np.empty(nq)
-    mass_history = np.empty(nq)
-    damping_history = np.empty(nq)
-    # The nodal fields of q, v, a (module docstring).
     fam = force_args[0]
-    nd_q, nd_v, nd_a = fields[0], fields[1], fields[2]
-    nf = nd_q.size
-    nd_k = np.empty((1, nf))  # of the iterate: displacement, velocity, acceleration
-    nd_vk = np.empty((1, nf))
-    nd_ak = np.empty((1, nf))
-    nd_vh = np.empty(nf)  # of vel_history
+    nd_q, nd_v, nd_a = fields[0], fields[1], fields[2]  # the nodal fields (module docstring)
     for n in range(n_steps):
         new_speed, wob0, theta = begin_step(
             state, drive, new_drive, drive_params, max_accel, wob_rate, dt
@@ -222,17 +225,19 @@ def run_steps(
         for i in range(nq):
             vh = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
             vel_history[i] = vh
-            mass_history[i] = a0 * q[i] + v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i]
-            damping_history[i] = a1 * q[i] - vh
+            history_terms[0, i] = a0 * q[i] + v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i]
+            history_terms[1, i] = a1 * q[i] - vh
             qk[i] = q[i] + dt * v[i] + 0.5 * dt * dt * a[i]
             h0 += bit_rows[0, i] * vh
             h1 += bit_rows[1, i] * vh
             b0 += bit_rows[0, i] * q[i]
             b1 += bit_rows[1, i] * q[i]
-        history = block_matvec(Mr_b, idx, mass_history)
-        history += block_matvec(Cr_b, idx, damping_history)
-        bit_vel_history = np.array((h0, h1))
-        bit_disp_start = np.array((b0, b1))
+        block_rows_into(Mr_b, idx, history_terms[0:1], history, work)
+        block_rows_into(Cr_b, idx, history_terms[1:2], damping, work)
+        for i in range(nq):
+            history[0, i] += damping[0, i]
+        bit_vel_history[0], bit_vel_history[1] = h0, h1
+        bit_disp_start[0], bit_disp_start[1] = b0, b1
         newmark_predictor(nd_q, nd_v, nd_a, coef, dt, nd_k[0], nd_vh)
         mode = state[BIT_CONTACT]
         w_guess = state[BIT_SPEED_GUESS]
@@ -248,19 +253,21 @@ def run_steps(
         for it in range(max_iter):
             iters = it + 1
             newmark_rates(nd_k[0], nd_q, nd_v, nd_a, nd_vh, coef, dt, nd_vk[0], nd_ak[0])
-            touching_rows = new_touching.reshape(1, -1)
-            f = nodal_forces_rows(nd_k, nd_vk, nd_ak, *force_args, touching_rows)[0]
+            nodal_forces_rows_into(nd_k, nd_vk, nd_ak, *force_args, touching_rows, forces, work)
             for i in range(nq):
-                rhs[i] = history[i] + f[i]
-            q_free = block_matvec(P_b, idx, rhs)
+                rhs[i] = history[0, i] + forces[0, i]
+            block_rows_into(P_b, idx, rhs.reshape(1, -1), q_free, work)
             d0 = d1 = 0.0
             for i in range(nq):
-                x = q_free[i] + c[i] * theta
-                q_free[i] = x
+                x = q_free[0, i] + c[i] * theta
+                q_free[0, i] = x
                 d0 += bit_rows[0, i] * x
                 d1 += bit_rows[1, i] * x
-            bit_disp_free = np.array((d0, d1))
-            bit_speed_free = a1 * (bit_disp_free - bit_disp_start) + bit_vel_history
+            bit_disp_free[0], bit_disp_free[1] = d0, d1
+            for j in range(2):
+                bit_speed_free[j] = (
+                    a1 * (bit_disp_free[j] - bit_disp_start[j]) + bit_vel_history[j]
+                )
             ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = _bit_forces(
                 bit_speed_free,
                 bit_disp_free,
@@ -284,7 +291,7 @@ def run_steps(
             bit_force[ROTATION] = torque
             change = scale = 0.0
             for i in range(nq):
-                x = q_free[i] + PB[i, AXIAL] * force_u + PB[i, ROTATION] * torque
+                x = q_free[0, i] + PB[i, AXIAL] * force_u + PB[i, ROTATION] * torque
                 change += (x - qk[i]) ** 2
                 scale += (x - q[i]) ** 2
                 qk[i] = x
@@ -298,13 +305,13 @@ def run_steps(
                 contraction,
                 unmeasured,
                 tol,
-                mode == state[BIT_CONTACT] and np.all(new_touching == touching),
+                mode == state[BIT_CONTACT] and same_flags(new_touching, touching),
             )
             if converged:
                 break
             last_change = change
-            nd_k[:] = nodal_rows(qk.reshape(1, -1), fam)
-        if not converged or not np.all(np.isfinite(qk)):
+            nodal_rows_into(qk.reshape(1, -1), fam, nd_k, work)
+        if not converged or not all_finite(qk):
             return n
         top_torque = theta * top_stiffness
         for i in range(nq):
@@ -344,7 +351,7 @@ def run_steps(
         if counters[STEPS] % REPROJECT_STEPS == 0:
             fields[:] = nodal_fields(q, v, a, fam)
         else:
-            nd_k[:] = nodal_rows(qk.reshape(1, -1), fam)
+            nodal_rows_into(qk.reshape(1, -1), fam, nd_k, work)
             newmark_commit(nd_q, nd_v, nd_a, nd_k[0], nd_vh, coef, dt)
     return n_steps
 

@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from drillstring_ros.dynamics.element_forces import CONTRACT, nodal_forces
+from drillstring_ros.dynamics.native import c_rows_product
 
 PAIR_TOLERANCE = 1e-12  # relative difference of the two planes' blocks left to round-off
 DIAGONAL_TOLERANCE = 1e-14  # off-diagonal entries of a diagonal block relative to its largest
@@ -53,25 +54,37 @@ def paired_blocks(blocks: tuple) -> tuple:
     return (*held, np.ascontiguousarray(held[2].T) if paired else np.zeros((0, 0)))
 
 
-@njit(cache=True, fastmath=CONTRACT)
+@njit(cache=True)
+def rows_product_into(x, m, out):
+    """out (c, k) = x (c, n) @ m (n, k). Up to SMALL_ROWS rows by the C loop
+    (``rows_product.c``: each entry summed in the order of n, whatever the other rows; 1.5 x as
+    fast as the loops numba makes of it and twice as fast as BLAS at two rows); BLAS beyond."""
+    if x.shape[0] > SMALL_ROWS:
+        out[:] = x @ m
+        return
+    x = np.ascontiguousarray(x)
+    m = np.ascontiguousarray(m)
+    c_rows_product(x.shape[0], x.shape[1], m.shape[1], x.ctypes, m.ctypes, out.ctypes)
+
+
+@njit(cache=True)
 def rows_product(x, m):
-    """x (c, n) @ m (n, k). Up to SMALL_ROWS rows, each row of the result is the sum of the
-    rows of m in order, two rows of x per pass over m (vectorized along k): twice as fast as
-    BLAS at two rows; BLAS beyond."""
-    c = x.shape[0]
-    if c > SMALL_ROWS:
-        return x @ m
-    out = np.zeros((c, m.shape[1]))
-    for j in range(0, c, 2):
-        pair = min(j + 1, c - 1)  # an odd last row: its pair is itself, with zero weights
-        for i in range(x.shape[1]):
-            s0 = x[j, i]
-            s1 = x[pair, i] if pair > j else 0.0
-            for col in range(m.shape[1]):
-                mv = m[i, col]
-                out[j, col] += s0 * mv
-                out[pair, col] += s1 * mv
+    """x (c, n) @ m (n, k) as a new array (``rows_product_into``)."""
+    out = np.empty((x.shape[0], m.shape[1]))
+    rows_product_into(x, m, out)
     return out
+
+
+@njit(cache=True)
+def scratch(rows, ny, n_nodes):
+    """The scratch arrays of the ``*_into`` products of ``rows`` rows, 2 per row (the planes):
+    the lateral coordinates of both planes stacked (n_y columns, zero past n_z), their products
+    (n_y) and the nodal lateral fields (2 n_nodes)."""
+    return (
+        np.zeros((2 * rows, ny)),
+        np.empty((2 * rows, ny)),
+        np.empty((2 * rows, 2 * n_nodes)),
+    )
 
 
 @njit(cache=True)
@@ -97,60 +110,67 @@ def _small_rows(block, ix, x, out):
 
 
 @njit(cache=True)
-def block_rows(blocks, idx, x):
-    """Each row of x (R, n) times a block-diagonal matrix held as ``paired_blocks``."""
+def block_rows_into(blocks, idx, x, out, work):
+    """out (R, n) = each row of x (R, n) times a block-diagonal matrix held as ``paired_blocks``
+    (``work`` the ``scratch`` of R rows)."""
     rows = x.shape[0]
-    out = np.zeros(x.shape)
     _small_rows(blocks[0], idx[0], x, out)
     _small_rows(blocks[1], idx[1], x, out)
     iy, iz = idx[2], idx[3]
     if iy.size == 0:
-        return out
+        return
     if blocks[2].shape[0] != iy.size:
         _scaled_rows(blocks[2], iy, x, out)
         _small_rows(blocks[3] if blocks[3].size else blocks[2][:, : iz.size], iz, x, out)
-        return out
+        return
     if blocks[3].size == 0 and iz.size > 0:
         ny, nz = iy.size, iz.size
-        stacked = np.zeros((2 * rows, ny))  # rows 2 r, 2 r + 1: the planes of row r
+        stacked, prod, _ = work  # rows 2 r, 2 r + 1: the planes of row r
         for r in range(rows):
             for k in range(ny):
                 stacked[2 * r, k] = x[r, iy[k]]
             for k in range(nz):
                 stacked[2 * r + 1, k] = x[r, iz[k]]
-        prod = rows_product(stacked, blocks[4])
+        rows_product_into(stacked, blocks[4], prod)
         for r in range(rows):
             for k in range(ny):
                 out[r, iy[k]] = prod[2 * r, k]
             for k in range(nz):
                 out[r, iz[k]] = prod[2 * r + 1, k]
-        return out
+        return
     out[:, iy] = np.ascontiguousarray(x[:, iy]) @ blocks[2].T
     if blocks[3].shape[0] != iz.size:
         _scaled_rows(blocks[3], iz, x, out)
     elif iz.size:
         out[:, iz] = np.ascontiguousarray(x[:, iz]) @ blocks[3].T
+
+
+@njit(cache=True)
+def block_rows(blocks, idx, x):
+    """Each row of x (R, n) times a block-diagonal matrix held as ``paired_blocks``, as a new
+    array (``block_rows_into``)."""
+    out = np.empty(x.shape)
+    block_rows_into(blocks, idx, x, out, scratch(x.shape[0], idx[2].size, 0))
     return out
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def nodal_rows(x, fam):
-    """Nodal displacement fields (R, 6 n_nodes) of the rows of x (R, n): per row u, θx
+def nodal_rows_into(x, fam, out, work):
+    """out (R, 6 n_nodes) = the nodal displacement fields of the rows of x (R, n): per row u, θx
     (n_nodes each), the xy plane's (v, θz) and the xz plane's (w, θy) interleaved (2 n_nodes
-    each). ``fam`` the ``forces.ModalFamilies`` as a plain tuple."""
+    each). ``fam`` the ``forces.ModalFamilies`` as a plain tuple, ``work`` the ``scratch`` of R
+    rows."""
     ia, it, iy, iz, phia, phit, _, sign, phil_t = fam
     rows = x.shape[0]
     n_nodes = phia.shape[0]
     ny, nz = iy.size, iz.size
-    out = np.empty((rows, 6 * n_nodes))
-    # Lateral: row 2 r the xy plane's coordinates of row r, 2 r + 1 the xz plane's.
-    modal = np.zeros((2 * rows, ny))
+    modal, _, nodal = work  # row 2 r: the xy plane's coordinates of row r, 2 r + 1 the xz plane's
     for r in range(rows):
         for k in range(ny):
             modal[2 * r, k] = x[r, iy[k]]
         for k in range(nz):
             modal[2 * r + 1, k] = x[r, iz[k]]
-    nodal = rows_product(modal, phil_t)
+    rows_product_into(modal, phil_t, nodal)
     for r in range(rows):
         for i in range(n_nodes):
             s = 0.0
@@ -164,6 +184,15 @@ def nodal_rows(x, fam):
         for i in range(2 * n_nodes):
             out[r, 2 * n_nodes + i] = nodal[2 * r, i]
             out[r, 4 * n_nodes + i] = sign[i] * nodal[2 * r + 1, i]
+
+
+@njit(cache=True)
+def nodal_rows(x, fam):
+    """The nodal displacement fields (R, 6 n_nodes) of the rows of x (R, n) as a new array
+    (``nodal_rows_into``)."""
+    rows = x.shape[0]
+    out = np.empty((rows, 6 * fam[4].shape[0]))
+    nodal_rows_into(x, fam, out, scratch(rows, fam[2].size, fam[4].shape[0]))
     return out
 
 
@@ -174,18 +203,19 @@ def nodal_fields(q, v, a, fam):
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def nodal_forces_rows(d, vel, acc, fam, packed, sections, contact, flags, work, touching):
-    """Reduced nonlinear forces (R, n) of nodal fields (``nodal_rows`` layout, (R, 6 n_nodes)
-    each): displacement d, velocity vel, acceleration acc. ``touching`` (R, n_nodes) is
-    overwritten; ``work`` the scratch arrays of ``forces.NonlinearForces``."""
+def nodal_forces_rows_into(
+    d, vel, acc, fam, packed, sections, contact, flags, work, touching, f, rows_work
+):
+    """f (R, n) = the reduced nonlinear forces of nodal fields (``nodal_rows`` layout,
+    (R, 6 n_nodes) each): displacement d, velocity vel, acceleration acc. ``touching``
+    (R, n_nodes) is overwritten; ``work`` the scratch arrays of ``forces.NonlinearForces``,
+    ``rows_work`` the ``scratch`` of R rows."""
     ia, it, iy, iz, phia, phit, phil, sign, _ = fam
     fa, ft, fy, fz = work
     rows = d.shape[0]
-    n = ia.size + it.size + iy.size + iz.size
     n_nodes = phia.shape[0]
     ny, nz = iy.size, iz.size
-    back = np.empty((2 * rows, 2 * n_nodes))  # rows: (xy, xz) plane of each row
-    f = np.zeros((rows, n))
+    _, lateral, back = rows_work  # back: rows (xy, xz) plane of each row
     for r in range(rows):
         dr = np.ascontiguousarray(d[r])  # (no copy of a row of a contiguous array)
         vr = np.ascontiguousarray(vel[r])
@@ -205,12 +235,25 @@ def nodal_forces_rows(d, vel, acc, fam, packed, sections, contact, flags, work, 
                 s += phit[i, k] * ft[i]
             f[r, it[k]] = s
     if ny:
-        lateral = rows_product(back, phil)
+        rows_product_into(back, phil, lateral)
         for r in range(rows):
             for k in range(ny):
                 f[r, iy[k]] = lateral[2 * r, k]
             for k in range(nz):
                 f[r, iz[k]] = lateral[2 * r + 1, k]
+
+
+@njit(cache=True)
+def nodal_forces_rows(d, vel, acc, fam, packed, sections, contact, flags, work, touching):
+    """The reduced nonlinear forces (R, n) of nodal fields as a new array
+    (``nodal_forces_rows_into``)."""
+    ia, it, iy, iz, phia = fam[:5]
+    rows = d.shape[0]
+    f = np.zeros((rows, ia.size + it.size + iy.size + iz.size))
+    rows_work = scratch(rows, iy.size, phia.shape[0])
+    nodal_forces_rows_into(
+        d, vel, acc, fam, packed, sections, contact, flags, work, touching, f, rows_work
+    )
     return f
 
 

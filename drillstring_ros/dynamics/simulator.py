@@ -33,6 +33,7 @@ from drillstring_ros.dynamics.integrator import (
 from drillstring_ros.dynamics.periods import N_RECORD, record_state, run_periods
 from drillstring_ros.dynamics.projection import nodal_fields
 from drillstring_ros.dynamics.solver import SolverError, SolverStats, record_sample
+from drillstring_ros.dynamics.step_parts import step_workspace
 from drillstring_ros.dynamics.top_drive import drive_params, drive_state
 from drillstring_ros.model.assembly import unit_geometric_stiffness
 from drillstring_ros.model.dofs import TX, U, dof, field
@@ -61,6 +62,7 @@ class Simulator:
         self.gap = self.forces.gap
         # Modes at the bit's axial and rotation DOFs (n, 2), and at the top rotation (n,).
         self._bit_modes = np.ascontiguousarray(phi[[dof(bit, U), dof(bit, TX)]].T)
+        self._work = step_workspace(self._bit_modes, tuple(self.forces.fam))
         self._top_modes = np.ascontiguousarray(phi[dof(0, TX)])
         self._M = model.M
         b = self.basis
@@ -324,6 +326,7 @@ class Simulator:
             ig.tolerance,
             ig.max_iterations,
             self.forces.args(),
+            self._work,
         )
 
     def _run(self, n: int, dt: float, depth: int) -> None:

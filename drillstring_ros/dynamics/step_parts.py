@@ -5,9 +5,11 @@ rule of the fixed point and the update of the state after a converged step
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from drillstring_ros.dynamics.bitrock import DRILLING, OFF_BOTTOM, STALLED, bit_on_rock
+from drillstring_ros.dynamics.projection import scratch
 from drillstring_ros.dynamics.state import (
     BIT_CONTACT,
     BIT_SPEED_GUESS,
@@ -218,3 +220,46 @@ def commit_step(
     counters[MAX_ITERATIONS] = max(counters[MAX_ITERATIONS], iters)
     counters[STEPS] += 1
     counters[UNMEASURED_STEPS] = unmeasured
+
+
+def step_workspace(bit_modes: np.ndarray, fam: tuple) -> tuple:
+    """The arrays ``run_steps`` fills at every step, allocated once per simulator (none is read
+    before it is written in a step): the bit modes as rows (2, n), then for ``bit_modes`` (n, 2)
+    and the ``forces.ModalFamilies`` ``fam`` the contact flags of the iterate, the bit forces,
+    the right-hand side, the iterate, the velocity history (n each), the mass and damping
+    histories (2, n) and their products, the nonlinear forces and the constrained solution
+    (1, n each), the bit's velocity history, start and free displacements and free velocity
+    (2 each), the nodal fields of the iterate (displacement, velocity, acceleration) and of the
+    velocity history (6 n_nodes each), and the ``projection.scratch`` of one row."""
+    nq = bit_modes.shape[0]
+    n_nodes = fam[4].shape[0]
+    return (
+        np.ascontiguousarray(bit_modes.T),
+        np.zeros(n_nodes, dtype=np.bool_),
+        np.zeros(2),
+        *(np.zeros(nq) for _ in range(3)),
+        np.zeros((2, nq)),
+        *(np.zeros((1, nq)) for _ in range(4)),
+        *(np.zeros(2) for _ in range(4)),
+        *(np.zeros((1, 6 * n_nodes)) for _ in range(3)),
+        np.zeros(6 * n_nodes),
+        scratch(1, fam[2].size, n_nodes),
+    )
+
+
+@njit(cache=True)
+def same_flags(a, b):
+    """Whether the boolean arrays a and b (same size) are equal."""
+    for i in range(a.size):
+        if a[i] != b[i]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def all_finite(x):
+    """Whether every entry of the 1-D array x is finite."""
+    for i in range(x.size):
+        if not np.isfinite(x[i]):
+            return False
+    return True

@@ -59,21 +59,24 @@ class LateralSchedule:
         self.due = max(self.due + self.period, t)
         return True
 
-    def periods_before(self, t: float, period: float) -> int | float:
-        """Control periods of ``period`` s after the sample at ``t`` up to and including the
-        next that carries a profile, or one fewer when that is within round-off (at least 1;
-        inf when none ever does)."""
-        if self.period == math.inf:
-            return math.inf
-        return max(1, math.ceil((self.due - self.slack - t) / period - 1e-6))
+    def upcoming(self, t: float, period: float, n: int) -> list[bool]:
+        """Whether each of the samples at ``t`` + k ``period`` (s), k = 1..n, will carry the
+        profile, without advancing the schedule (the calls that do, at those times, agree)."""
+        due, flags = self.due, []
+        for k in range(1, n + 1):
+            at = t + k * period
+            flags.append(self.period != math.inf and at >= due - self.slack)
+            if flags[-1]:
+                due = max(due + self.period, at)
+        return flags
 
 
 class Periods:
     """The stream of :func:`evolve` for a consumer that asks for several control periods at a
     time: :meth:`advance` computes up to ``most`` of them in one compiled call
-    (``Simulator.periods``), ending early on a sample that carries a lateral profile. Only
-    those samples have their profiles, and only with ``profiles``. ``setpoint`` is called
-    before each call of :meth:`advance` (see :func:`evolve`)."""
+    (``Simulator.periods``), the lateral profiles of the samples that carry one included (only
+    with ``profiles``). ``setpoint`` is called before each call of :meth:`advance` (see
+    :func:`evolve`)."""
 
     def __init__(
         self,
@@ -103,14 +106,11 @@ class Periods:
         speed = self.setpoint() if self.setpoint is not None else None
         if speed is not None:
             sim.set_setpoint(speed)
-        n = most
-        if self.profiles:
-            n = min(most, self.lateral.periods_before(sim.time, self.period))
-        samples, error = sim.periods(n, self.steps)
-        out = [(sample, self.lateral(sample.time)) for sample in samples]
-        if out and out[-1][1] and self.profiles and error is None:
-            out[-1] = sim.sample(True), True
-        return out, error
+        start = sim.time
+        lateral = self.lateral.upcoming(start, self.period, most)
+        samples, error = sim.periods(most, self.steps, lateral if self.profiles else None)
+        times = [start + k * self.period for k in range(1, len(samples) + 1)]
+        return [(sample, self.lateral(t)) for sample, t in zip(samples, times, strict=True)], error
 
     def periods_until(self, until: float) -> int:
         """Control periods from now whose end is at or before ``until`` (s, finite) to half a

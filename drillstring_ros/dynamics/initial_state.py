@@ -21,7 +21,9 @@ from __future__ import annotations
 import numpy as np
 
 from drillstring_ros.config import Config, ConfigError
-from drillstring_ros.model.dofs import TZ, V, field
+from drillstring_ros.dynamics.integrator import bordered_solve
+from drillstring_ros.dynamics.step_parts import ROTATION
+from drillstring_ros.model.dofs import TX, TZ, V, dof, field
 from drillstring_ros.model.modal import ModalBasis
 
 
@@ -63,3 +65,17 @@ def lateral_coordinates(config: Config, basis: ModalBasis, gap: np.ndarray) -> n
             f'borehole clearance {gap[worst]:.4g} m there'
         )
     return q
+
+
+def static_twist(
+    basis: ModalBasis, Kr: np.ndarray, damping_force: np.ndarray, bit_modes: np.ndarray, tob: float
+) -> np.ndarray:
+    """Torsional coordinates of ``basis`` of the twist that carries ``tob`` (N m) to the held
+    top (reduced stiffness ``Kr``), against the reduced damping force ``damping_force`` (C_r v,
+    N) of the initial velocity; ``bit_modes`` (n, 2) as in the step."""
+    it = np.flatnonzero(basis.family == 'torsional')
+    load = -bit_modes[it, ROTATION] * tob - damping_force[it]
+    twist = np.zeros(len(Kr))
+    top_modes = basis.phi[dof(0, TX)]
+    twist[it], _ = bordered_solve(Kr[np.ix_(it, it)], top_modes[it], load)
+    return twist

@@ -1,8 +1,9 @@
 """Control periods of the integrator in one compiled call, each recorded (``run_periods``).
 
 A record row holds the state vector (``dynamics.state``) and the columns below: what a sample
-(``solver.record_sample``) needs of the end of a period, so that a run ahead of its consumer
-(``Simulator.periods``) returns from compiled code only once per call.
+(``solver.record_sample``) needs of the end of a period, and the periods that carry a lateral
+profile have it computed there too (``lateral_profile``, as ``Simulator.sample`` does), so that a
+run ahead of its consumer (``Simulator.periods``) returns from compiled code only once per call.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 from numba import njit
 
 from drillstring_ros.dynamics.integrator import run_steps
+from drillstring_ros.dynamics.projection import rows_product_into
 from drillstring_ros.dynamics.state import LAST_ITERATIONS, N_STATE, TOP_TORQUE
 from drillstring_ros.dynamics.step_parts import AXIAL, ROTATION
 from drillstring_ros.dynamics.top_drive import TORQUE
@@ -43,17 +45,31 @@ def record_state(row, state, counters, bit_modes, v, drive):
     row[RECORD_ITERATIONS] = counters[LAST_ITERATIONS]
 
 
+@njit(cache=True)
+def lateral_profile(q, profile_rows, out):
+    """out (1, 2 n_nodes) = the nodes' lateral displacements y then z (m) of generalized
+    displacement q (n,); ``profile_rows`` (n, 2 n_nodes) the nodal v and w rows, transposed."""
+    rows_product_into(q.reshape(1, -1), profile_rows, out)
+
+
 @njit(cache=True, nogil=True)
-def run_periods(n_periods, period_steps, record, touched, touching, record_args, step_args):
+def run_periods(
+    n_periods, period_steps, record, touched, touching, record_args, step_args, lateral, profiles
+):
     """Advance up to ``n_periods`` control periods of ``period_steps`` steps (``run_steps``
     with ``step_args``, its arguments after n_steps), recording the end of period p in
     ``record[p]`` (``record_state`` with ``record_args``, its arguments after the row:
-    ``N_RECORD`` columns) and the contact flags ``touching`` in ``touched[p]``. Returns
+    ``N_RECORD`` columns), the contact flags ``touching`` in ``touched[p]`` and, when
+    ``lateral[p]``, the lateral profile in ``profiles[0][p]`` (``lateral_profile`` of q with the
+    profile rows: ``profiles`` = (out (n_periods, 1, 2 n_nodes), q, profile rows)). Returns
     (periods recorded, steps taken in the next period before a step that did not converge)."""
+    out, q, profile_rows = profiles
     for p in range(n_periods):
         done = run_steps(period_steps, *step_args)
         if done < period_steps:
             return p, done
         record_state(record[p], *record_args)
         touched[p] = touching
+        if lateral[p]:
+            lateral_profile(q, profile_rows, out[p])
     return n_periods, 0

@@ -20,17 +20,16 @@ from drillstring_ros.dynamics.bitrock import (
 from drillstring_ros.dynamics.drawworks import checked_wob_setpoint, helical_buckling_load
 from drillstring_ros.dynamics.forces import NonlinearForces
 from drillstring_ros.dynamics.germ import check_delta, germ_for
-from drillstring_ros.dynamics.initial_state import lateral_coordinates
+from drillstring_ros.dynamics.initial_state import lateral_coordinates, static_twist
 from drillstring_ros.dynamics.integrator import (
     AXIAL,
-    ROTATION,
     StepOperators,
     bordered_solve,
     family_blocks,
     run_steps,
     step_operators,
 )
-from drillstring_ros.dynamics.periods import N_RECORD, record_state, run_periods
+from drillstring_ros.dynamics.periods import N_RECORD, lateral_profile, record_state, run_periods
 from drillstring_ros.dynamics.projection import nodal_fields
 from drillstring_ros.dynamics.solver import SolverError, SolverStats, record_sample
 from drillstring_ros.dynamics.step_parts import step_workspace
@@ -63,6 +62,9 @@ class Simulator:
         # Modes at the bit's axial and rotation DOFs (n, 2), and at the top rotation (n,).
         self._bit_modes = np.ascontiguousarray(phi[[dof(bit, U), dof(bit, TX)]].T)
         self._work = step_workspace(self._bit_modes, tuple(self.forces.fam))
+        self._profile_rows = np.ascontiguousarray(
+            np.vstack((self.forces.node_v, self.forces.node_w)).T
+        )
         self._top_modes = np.ascontiguousarray(phi[dof(0, TX)])
         self._M = model.M
         b = self.basis
@@ -153,7 +155,7 @@ class Simulator:
             _, tob_r = random_forces(wob_m0, rop0, omega0, p, self.law.germ)
             tob0 = float(tob_r)
         if op.initial_twist:
-            q += self._static_twist(v, tob0)
+            q += static_twist(self.basis, self._Kr, self._Cr @ v, self._bit_modes, tob0)
         f, touching = self.forces.evaluate(q, v, np.zeros_like(q))
         # Bit force at t = 0: on bottom the law balances the static reaction (F_u = 0); with
         # the bit-rock law off, only the static compensation f_c acts (as in every step).
@@ -186,19 +188,6 @@ class Simulator:
         self._drive_params = drive_params(self.config.top_drive) if pi else _NO_DRIVE
         self._counters = slot.new_counters()
         self._wall = 0.0
-
-    def radial_at(self, node: int) -> float:
-        """Radial displacement (m) of ``node`` (0 = top)."""
-        f = self.forces
-        return float(np.hypot(f.node_v[node] @ self._q, f.node_w[node] @ self._q))
-
-    def _static_twist(self, v: np.ndarray, tob: float) -> np.ndarray:
-        """Torsional coordinates of the twist that carries ``tob`` (N m) to the held top."""
-        it = np.flatnonzero(self.basis.family == 'torsional')
-        load = -self._bit_modes[it, ROTATION] * tob - (self._Cr @ v)[it]
-        twist = np.zeros(len(v))
-        twist[it], _ = bordered_solve(self._Kr[np.ix_(it, it)], self._top_modes[it], load)
-        return twist
 
     @property
     def time(self) -> float:
@@ -344,25 +333,30 @@ class Simulator:
                 self._run(2, 0.5 * dt, depth + 1)
                 remaining -= 1
 
-    def periods(self, n: int, period_steps: int) -> tuple[list[Sample], SolverError | None]:
+    def periods(
+        self, n: int, period_steps: int, lateral: list[bool] | None = None
+    ) -> tuple[list[Sample], SolverError | None]:
         """Advance up to ``n`` control periods of ``period_steps`` steps of dt in one compiled
-        call; return the sample (without lateral profiles) of each period advanced, and the
-        SolverError that stopped the run (None). The samples and the state are those of as
-        many ``step`` calls; while the static WOB ramps, one period is advanced by ``step``'s
-        path."""
+        call; return the sample of each period advanced, with its lateral profile when its flag
+        in ``lateral`` is set (n flags; None: none), and the SolverError that stopped the run
+        (None). The samples and the state are those of as many ``step`` calls; while the static
+        WOB ramps, one period is advanced by ``step``'s path."""
         st = self._st
         if st[slot.STATIC_WOB] != st[slot.WOB_SETPOINT]:
             n = 1
         start = _time.perf_counter()
+        flags = np.zeros(n, dtype=np.bool_) if lateral is None else np.array(lateral[:n], bool)
         record = np.empty((n, N_RECORD))
         touched = np.empty((n, self._touching.size), dtype=np.bool_)
+        profiles = np.empty((n, 1, self._profile_rows.shape[1]))
         done, partial = 0, 0
         error = None
         try:
             if n > 1:
                 step_args = (self.dt, *self._kernel_args(self.dt))
-                args = (record, touched, self._touching, self._record_args(), step_args)
-                done, partial = run_periods(n, period_steps, *args)
+                args = (record, touched, self._touching, self._record_args(), step_args, flags)
+                profile_args = (profiles, self._q, self._profile_rows)
+                done, partial = run_periods(n, period_steps, *args, profile_args)
             if done < n:
                 self._advance(period_steps - partial)
         except SolverError as exc:
@@ -370,25 +364,22 @@ class Simulator:
         finally:
             self._wall += _time.perf_counter() - start
         samples = [
-            self._sample(row, touched[p], _NO_PROFILE, _NO_PROFILE, _NO_PROFILE)
+            self._sample(row, touched[p], *_profile(profiles[p, 0], flags[p]))
             for p, row in enumerate(record[:done].tolist())
         ]
         if done < n and error is None:
-            samples.append(self.sample(False))
+            samples.append(self.sample(bool(flags[done])))
         return samples, error
 
     def sample(self, lateral: bool = True) -> Sample:
         """The current state as a published sample; without ``lateral``, its lateral_y,
         lateral_z and radial profiles are empty (not computed), the contact flags are kept."""
+        yz = np.empty((1, self._profile_rows.shape[1]))
         if lateral:
-            y = self.forces.node_v @ self._q
-            z = self.forces.node_w @ self._q
-            radial = np.hypot(y, z)
-        else:
-            y = z = radial = _NO_PROFILE
+            lateral_profile(self._q, self._profile_rows, yz)
         row = np.zeros(N_RECORD)
         record_state(row, *self._record_args())
-        return self._sample(row.tolist(), self._touching.copy(), y, z, radial)
+        return self._sample(row.tolist(), self._touching.copy(), *_profile(yz[0], lateral))
 
     def _record_args(self) -> tuple:
         """The arguments of ``periods.record_state`` after the row."""
@@ -398,3 +389,11 @@ class Simulator:
         """The sample of a record row (``periods.N_RECORD`` values) and its contact flags."""
         hook_load = self._hook_load_at(row[slot.STATIC_WOB])
         return record_sample(row, contact, y, z, radial, self._hole0, hook_load)
+
+
+def _profile(yz: np.ndarray, on: bool) -> tuple:
+    """(lateral_y, lateral_z, radial) from ``yz`` (periods.lateral_profile), empty if not on."""
+    if not on:
+        return _NO_PROFILE, _NO_PROFILE, _NO_PROFILE
+    y, z = np.split(yz.copy(), 2)
+    return y, z, np.hypot(y, z)

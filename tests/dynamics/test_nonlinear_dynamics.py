@@ -295,5 +295,7 @@ def test_sample_without_the_lateral_profile_has_the_same_scalars_and_contacts():
         assert getattr(bare, name) == getattr(full, name)
     np.testing.assert_array_equal(bare.contact, full.contact)
     assert bare.lateral_y.size == bare.lateral_z.size == bare.radial.size == 0
-    node = int(np.argmax(full.radial))
-    assert sim.radial_at(node) == pytest.approx(full.radial[node], rel=1e-12)
+    f = sim.forces  # the profile against numpy's products of the nodal rows
+    np.testing.assert_allclose(full.lateral_y, f.node_v @ sim._q, rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose(full.lateral_z, f.node_w @ sim._q, rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose(full.radial, np.hypot(full.lateral_y, full.lateral_z), rtol=0)

@@ -4,9 +4,12 @@ The rows of Q, V, A (R, n) are R realizations of one model that differ only in t
 germ. Per step, the linear products of all rows (history, modal <-> nodal projections, the
 constrained solve) are matrix-matrix products; the element kernel, the bit law (with its stall
 Newton) and the fixed-point bookkeeping run per row, each row with its own iteration count: a
-row whose fixed point has stopped is frozen and leaves the products. A row therefore depends on
-the others only through the round-off of a matrix-matrix product against a matrix-vector one.
-The rows' nodal fields are advanced with them, as in ``run_steps``.
+row whose fixed point has stopped is frozen and leaves the products. Every other part of a row
+is written as in ``run_steps``, so a row is its single run bit for bit while the products are
+the C loop's (``projection.rows_product``: up to SMALL_ROWS stacked rows, i.e. batches of up
+to 4); beyond, it depends on the others only through the round-off of BLAS's matrix-matrix
+products (none where its kernels sum in order, as OpenBLAS's here). The step allocates its
+arrays once per call. The rows' nodal fields are advanced with them, as in ``run_steps``.
 """
 
 from __future__ import annotations
@@ -15,7 +18,13 @@ import numpy as np
 from numba import njit
 
 from drillstring_ros.dynamics.bitrock import GermEntries
-from drillstring_ros.dynamics.projection import block_rows, nodal_forces_rows, nodal_rows
+from drillstring_ros.dynamics.projection import (
+    block_rows_into,
+    nodal_forces_rows_into,
+    nodal_rows,
+    nodal_rows_into,
+    scratch,
+)
 from drillstring_ros.dynamics.state import (
     BIT_CONTACT,
     BIT_SPEED_GUESS,
@@ -85,85 +94,121 @@ def run_batch_steps(
     """
     a0, a1, beta, gamma, top_stiffness = coef  # NewmarkCoefficients
     bit_rows = np.ascontiguousarray(bit_modes.T)
-    nq = Q.shape[1]
+    R, nq = Q.shape
+    nn = touching.shape[1]
     new_touching = np.zeros(touching.shape, dtype=np.bool_)
     new_drive = drive.copy()
     fam = force_args[0]
     nf = fields.shape[2]
+    # The arrays of a step, allocated once per call; the first m (or act.size) rows are used.
+    vel_history = np.empty((R, nq))
+    histories = np.empty((2, R, nq))  # the mass and damping histories
+    history = np.empty((R, nq))
+    damping = np.empty((R, nq))
+    qk = np.empty((R, nq))
+    rhs = np.empty((R, nq))
+    forces = np.empty((R, nq))
+    qf = np.empty((R, nq))
+    gathered = np.empty((R, nq))
+    theta = np.empty(R)
+    begun = np.empty((R, 2))  # top speed, static WOB
+    bit_disp_start = np.empty((R, 2))
+    bit_vel_history = np.empty((R, 2))
+    bit_disp_free = np.empty((R, 2))
+    bit_speed_free = np.empty(2)
+    bit_force = np.empty((R, 2))
+    # Per row: mode, speed guess, WOB guess, WOB, TOB, raw WOB, contraction, last change.
+    fp = np.empty((R, 8))
+    unmeasured = np.empty(R, dtype=np.int64)
+    iters = np.empty(R, dtype=np.int64)
+    going = np.empty(R, dtype=np.bool_)
+    done = np.empty(R, dtype=np.bool_)
+    solved = np.empty(R, dtype=np.bool_)
+    nt = np.empty((R, nn), dtype=np.bool_)
+    nd_k = np.empty((R, nf))  # of the iterates, and of vel_history
+    nd_vh = np.empty((R, nf))
+    dk = np.empty((R, nf))  # of the active rows' iterate, velocity and acceleration
+    dvk = np.empty((R, nf))
+    dak = np.empty((R, nf))
+    shifted = np.empty((R, nf))
+    work = scratch(R, fam[2].size, fam[4].shape[0])
     for n in range(n_steps):
         live = np.flatnonzero(~failed)
         m = live.size
         if m == 0:
             return n
-        q = Q[live]
-        v = V[live]
-        a = A[live]
-        theta = np.empty(m)
-        begun = np.empty((m, 2))  # top speed, static WOB
+        wk = (work[0][: 2 * m], work[1][: 2 * m], work[2][: 2 * m])
         for j in range(m):
             r = live[j]
             begun[j, 0], begun[j, 1], theta[j] = begin_step(
                 state[r], drive[r], new_drive[r], drive_params, max_accel, wob_rate, dt
             )
-        vel_history = (1.0 - gamma / beta) * v + dt * (1.0 - gamma / (2.0 * beta)) * a
-        history = block_rows(Mr_b, idx, a0 * q + v / (beta * dt) + (0.5 / beta - 1.0) * a)
-        history += block_rows(Cr_b, idx, a1 * q - vel_history)
-        qk = q + dt * v + 0.5 * dt * dt * a
-        nd_k = np.empty((m, nf))  # of the iterates, and of vel_history
-        nd_vh = np.empty((m, nf))
-        for j in range(m):
-            row = fields[live[j]]  # its q, v, a fields
+            q, v, a = Q[r], V[r], A[r]
+            h0 = h1 = b0 = b1 = 0.0
+            for i in range(nq):
+                vh = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
+                vel_history[j, i] = vh
+                histories[0, j, i] = a0 * q[i] + v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i]
+                histories[1, j, i] = a1 * q[i] - vh
+                qk[j, i] = q[i] + dt * v[i] + 0.5 * dt * dt * a[i]
+                h0 += bit_rows[0, i] * vh
+                h1 += bit_rows[1, i] * vh
+                b0 += bit_rows[0, i] * q[i]
+                b1 += bit_rows[1, i] * q[i]
+            bit_vel_history[j, 0], bit_vel_history[j, 1] = h0, h1
+            bit_disp_start[j, 0], bit_disp_start[j, 1] = b0, b1
+            row = fields[r]  # its q, v, a fields
             newmark_predictor(row[0], row[1], row[2], coef, dt, nd_k[j], nd_vh[j])
-        bit_disp_start = q @ bit_modes
-        bit_vel_history = vel_history @ bit_modes
-        rhs = history.copy()
-        bit_force = np.zeros((m, 2))
-        # Per row: mode, speed guess, WOB guess, WOB, TOB, raw WOB, contraction, last change.
-        fp = np.zeros((m, 8))
-        unmeasured = np.empty(m, dtype=np.int64)
-        iters = np.zeros(m, dtype=np.int64)
-        going = np.ones(m, dtype=np.bool_)
-        done = np.zeros(m, dtype=np.bool_)
-        for j in range(m):
-            st = state[live[j]]
+            st = state[r]
             fp[j, 0] = st[BIT_CONTACT]
             fp[j, 1] = st[BIT_SPEED_GUESS]
             fp[j, 2] = st[MEAN_WOB_GUESS]
             fp[j, 6] = st[CONTRACTION]
-            unmeasured[j] = counters[live[j], UNMEASURED_STEPS]
+            fp[j, 7] = 0.0
+            unmeasured[j] = counters[r, UNMEASURED_STEPS]
+            iters[j] = 0
+            going[j] = True
+            done[j] = False
+        block_rows_into(Mr_b, idx, histories[0, :m], history[:m], wk)
+        block_rows_into(Cr_b, idx, histories[1, :m], damping[:m], wk)
+        for j in range(m):
+            for i in range(nq):
+                history[j, i] += damping[j, i]
+                rhs[j, i] = history[j, i]
         for it in range(max_iter):
-            act = np.flatnonzero(going)
-            if act.size == 0:
+            act = np.flatnonzero(going[:m])
+            na = act.size
+            if na == 0:
                 break
-            # the nodal fields of the active rows' iterate, velocity and acceleration
-            dk = np.empty((act.size, nf))
-            dvk = np.empty((act.size, nf))
-            dak = np.empty((act.size, nf))
-            for i in range(act.size):
+            for i in range(na):
                 j = act[i]
                 row = fields[live[j]]
                 dk[i] = nd_k[j]
                 newmark_rates(nd_k[j], row[0], row[1], row[2], nd_vh[j], coef, dt, dvk[i], dak[i])
-            nt = np.zeros((act.size, touching.shape[1]), dtype=np.bool_)
-            rhs_a = nodal_forces_rows(dk, dvk, dak, *force_args, nt)
-            for i in range(act.size):
+            wa = (work[0][: 2 * na], work[1][: 2 * na], work[2][: 2 * na])
+            nodal_forces_rows_into(
+                dk[:na], dvk[:na], dak[:na], *force_args, nt[:na], forces[:na], wa
+            )
+            for i in range(na):
                 for k in range(nq):
-                    rhs_a[i, k] += history[act[i], k]
-            qf = block_rows(P_b, idx, rhs_a)  # then + theta c: without the bit forces
-            bit_disp_free = np.zeros((act.size, 2))
-            for i in range(act.size):
+                    forces[i, k] += history[act[i], k]
+            block_rows_into(P_b, idx, forces[:na], qf[:na], wa)  # then + theta c
+            for i in range(na):
                 th = theta[act[i]]
+                d0 = d1 = 0.0
                 for k in range(nq):
                     x = qf[i, k] + th * c[k]
                     qf[i, k] = x
-                    bit_disp_free[i, 0] += bit_modes[k, 0] * x
-                    bit_disp_free[i, 1] += bit_modes[k, 1] * x
-            solved = np.zeros(act.size, dtype=np.bool_)
-            for i in range(act.size):
+                    d0 += bit_modes[k, 0] * x
+                    d1 += bit_modes[k, 1] * x
+                bit_disp_free[i, 0], bit_disp_free[i, 1] = d0, d1
+            for i in range(na):
                 j = act[i]
                 r = live[j]
                 st = state[r]
-                bit_speed_free = a1 * (bit_disp_free[i] - bit_disp_start[j]) + bit_vel_history[j]
+                for k in range(2):
+                    free = a1 * (bit_disp_free[i, k] - bit_disp_start[j, k])
+                    bit_speed_free[k] = free + bit_vel_history[j, k]
                 ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = _bit_forces(
                     bit_speed_free,
                     bit_disp_free[i],
@@ -186,7 +231,7 @@ def run_batch_steps(
                     fp[j, 3], fp[j, 4], fp[j, 5] = wob, tob, wob_raw
                     bit_force[j, 0] = force_u
                     bit_force[j, ROTATION] = torque
-            for i in range(act.size):
+            for i in range(na):
                 if not solved[i]:
                     continue
                 j = act[i]
@@ -197,11 +242,11 @@ def run_batch_steps(
                 for k in range(nq):
                     x = qf[i, k] + PB[k, 0] * f_u + PB[k, ROTATION] * f_t
                     change += (x - qk[j, k]) ** 2
-                    scale += (x - q[j, k]) ** 2
+                    scale += (x - Q[r, k]) ** 2
                     qk[j, k] = x
                 change = np.sqrt(change)
                 scale = np.sqrt(scale) + 1e-300
-                rhs[j] = rhs_a[i]
+                rhs[j] = forces[i]
                 new_touching[r] = nt[i]
                 converged, fp[j, 6], unmeasured[j] = accepted(
                     it,
@@ -217,9 +262,11 @@ def run_batch_steps(
                     going[j] = False
                     done[j] = True
                 fp[j, 7] = change
-            again = np.flatnonzero(going)  # the next iteration's nodal fields
+            again = np.flatnonzero(going[:m])  # the next iteration's nodal fields
             if again.size:
-                nd_k[again] = nodal_rows(qk[again], fam)
+                project_rows(qk, again, fam, gathered, shifted, work)
+                for i in range(again.size):
+                    nd_k[again[i]] = shifted[i]
         stop = False
         for j in range(m):
             r = live[j]
@@ -227,7 +274,10 @@ def run_batch_steps(
                 failed[r] = True
                 stop = True
                 continue
-            mult = theta[j] * top_stiffness - r_top @ (rhs[j] + bit_modes @ bit_force[j])
+            mult = theta[j] * top_stiffness
+            for i in range(nq):
+                x = rhs[j, i] + bit_modes[i, 0] * bit_force[j, 0]
+                mult -= r_top[i] * (x + bit_modes[i, ROTATION] * bit_force[j, ROTATION])
             values = (
                 theta[j],
                 begun[j, 0],
@@ -270,11 +320,11 @@ def run_batch_steps(
             advanced[j] = not failed[r] and not fresh[j]
         moved = np.flatnonzero(advanced)
         if moved.size:
-            shifted = nodal_rows(qk[moved], fam)
-            for i in range(moved.size):
-                j = moved[i]
-                row = fields[live[j]]
-                newmark_commit(row[0], row[1], row[2], shifted[i], nd_vh[j], coef, dt)
+            project_rows(qk, moved, fam, gathered, shifted, work)
+        for i in range(moved.size):
+            j = moved[i]
+            row = fields[live[j]]
+            newmark_commit(row[0], row[1], row[2], shifted[i], nd_vh[j], coef, dt)
         rows = live[fresh]
         if rows.size:
             projected = nodal_rows(np.vstack((Q[rows], V[rows], A[rows])), fam)
@@ -284,3 +334,14 @@ def run_batch_steps(
         if stop:
             return n + 1
     return n_steps
+
+
+@njit(cache=True)
+def project_rows(x, rows, fam, gathered, nodal, work):
+    """nodal[i] = the nodal fields of x[rows[i]] (``projection.nodal_rows_into``), by way of the
+    scratch ``gathered`` (as many rows as x) and ``work`` (``projection.scratch`` as large)."""
+    k = rows.size
+    for i in range(k):
+        gathered[i] = x[rows[i]]
+    part = (work[0][: 2 * k], work[1][: 2 * k], work[2][: 2 * k])
+    nodal_rows_into(gathered[:k], fam, nodal[:k], part)

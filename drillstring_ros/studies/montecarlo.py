@@ -10,9 +10,10 @@ batch left to run alone at the end), each advanced together in one vectorized st
 imported the simulator stack, and given the modal basis computed once by the parent) or on a
 Dask cluster (``scheduler='tcp://host:port'``). Each process builds its batch (on one modal
 basis, as many rows as the largest batch) once and redraws the germs with ``Simulator.reset``.
-A batch's results depend on the batch size only (through the round-off of its matrix-matrix
-products), never on the number of workers, and they are aggregated in realization order. A
-realization whose simulation fails is recorded as failed; the others of its batch go on.
+A batch's results depend on the batch size only (through the round-off of BLAS's
+matrix-matrix products beyond 4 rows: ``dynamics.batch_steps``), never on the number of
+workers, and they are aggregated in realization order. A realization whose simulation fails is
+recorded as failed; the others of its batch go on.
 """
 
 from __future__ import annotations

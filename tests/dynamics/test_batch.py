@@ -1,5 +1,6 @@
-"""Batched realizations: each row of a Batch follows its single run to round-off, and a row
-that fails leaves the others running."""
+"""Batched realizations: each row of a Batch is its single run (bit for bit while the batch's
+products are the C loop's, to round-off beyond), and a row that fails leaves the others
+running."""
 
 import numpy as np
 import pytest
@@ -7,14 +8,16 @@ import pytest
 import drillstring_ros as ds
 from drillstring_ros.dynamics import state as slot
 from drillstring_ros.dynamics.batch import Batch
+from drillstring_ros.dynamics.projection import SMALL_ROWS
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.studies.montecarlo import with_delta
 
 SEED = 4
 STEPS = 200  # 0.5 s at the default dt
-# Matrix-matrix against matrix-vector products, relative to the largest entry, measured after
-# 0.5 s: 4e-13 on q, 2e-12 on v, 1.2e-8 on a (the stiff modes' accelerations amplify it), 1e-10
-# on the bit forces. The bounds leave a margin of 10 to 100.
+# BLAS's matrix-matrix products (batches of more than SMALL_ROWS / 2 rows) against the C loop's,
+# relative to the largest entry, as measured after 0.5 s with sums of another order: 4e-13 on
+# q, 2e-12 on v, 1.2e-8 on a (the stiff modes' accelerations amplify it), 1e-10 on the bit
+# forces. The bounds leave a margin of 10 to 100.
 BOUND = {'_q': 1e-10, '_v': 1e-10, '_a': 1e-6}
 STATE_BOUND = 1e-9
 
@@ -46,21 +49,31 @@ def close(a: np.ndarray, b: np.ndarray, name: str = '_q') -> bool:
     return bool(np.abs(a - b).max() <= BOUND[name] * np.abs(b).max())
 
 
-def test_rows_follow_their_single_runs(config, singles):
-    batch = new_batch(config, 3)
+def test_rows_are_their_single_runs_bit_for_bit(config, singles):
+    batch = new_batch(config, 3)  # 6 stacked lateral rows: the C loop (SMALL_ROWS)
     batch.advance(STEPS)
     assert not batch.failed.any()
     for r, sim in enumerate(singles):
         row = batch.sims[r]
         assert row.time == sim.time
         assert np.array_equal(row.germ, sim.germ)
+        for name in ('_q', '_v', '_a', '_fields', '_st', '_touching'):
+            assert np.array_equal(getattr(row, name), getattr(sim, name)), (r, name)
+        assert row.stats.steps == sim.stats.steps == STEPS
+
+
+def test_rows_of_a_large_batch_follow_their_single_runs(config, singles):
+    batch = new_batch(config, SMALL_ROWS)  # 2 SMALL_ROWS stacked rows: BLAS
+    batch.advance(STEPS)
+    assert not batch.failed.any()
+    for r, sim in enumerate(singles):
+        row = batch.sims[r]
         for name in ('_q', '_v', '_a'):
             assert close(getattr(row, name), getattr(sim, name), name), (r, name)
         for k in (slot.WOB, slot.TOB, slot.TOP_TORQUE, slot.HOLE):
             assert row._st[k] == pytest.approx(sim._st[k], rel=STATE_BOUND, abs=1e-12), (r, k)
         assert row._st[slot.BIT_CONTACT] == sim._st[slot.BIT_CONTACT]
         assert np.array_equal(row._touching, sim._touching)
-        assert row.stats.steps == sim.stats.steps == STEPS
 
 
 def test_a_failed_row_leaves_the_others_running(config, singles):

@@ -175,6 +175,9 @@ def run_peer(role: str, out: str | None) -> int:
             Path(out).write_text(json.dumps(received))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:  # rclpy's RCLError: the SIGINT's shutdown raced the executor's wait
+        if rclpy.ok():
+            raise
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

@@ -30,7 +30,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from threadpoolctl import threadpool_limits
+import scipy.linalg  # noqa: F401  (loads scipy's BLAS before BLAS below finds it)
+from threadpoolctl import ThreadpoolController
 
 from drillstring_ros.config import Config
 from drillstring_ros.dynamics.evolve import control_steps
@@ -48,6 +49,11 @@ from drillstring_ros.studies.workers import start_server
 
 if TYPE_CHECKING:
     from drillstring_ros.dynamics.batch import Batch
+
+# numpy's and scipy's BLAS, found once at import (both are loaded by then): finding them walks
+# the loaded libraries (dl_iterate_phdr) with a Python callback, which deadlocks with a thread
+# that loads an extension module meanwhile (the command imports matplotlib in one).
+BLAS = ThreadpoolController()
 
 MEAN_MODEL = -1  # realization index of the mean model (delta = 0)
 BATCH = 8  # realizations advanced together (the mean model is one of the first batch)
@@ -86,7 +92,7 @@ _WORKER_BASIS: list[tuple[Config, ModalBasis]] = []  # (model, its basis) sent b
 def model_basis(model: Config) -> ModalBasis:
     """The modal basis of ``model`` (a configuration with delta 0), computed with one BLAS
     thread as in :func:`run_batch`, so that a basis made anywhere has the same bits."""
-    with threadpool_limits(limits=1):
+    with BLAS.limit(limits=1):
         return modal_analysis(model)
 
 
@@ -120,7 +126,7 @@ def run_batch(tasks: list[Task], rows: int | None = None) -> list[Summary]:
     idle: a run gives every batch the same rows, whichever process takes it."""
     start = time.perf_counter()
     spec = tasks[0].spec
-    with threadpool_limits(limits=1):  # the same arithmetic whatever the process layout
+    with BLAS.limit(limits=1):  # the same arithmetic whatever the process layout
         batch = _batch_for(tasks, max(rows or 0, len(tasks)))
         batch.reset([(t.seed, max(t.realization, 0), t.config.uncertainty.delta) for t in tasks])
         hist = record(batch, spec)

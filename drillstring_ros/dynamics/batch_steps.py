@@ -6,7 +6,7 @@ constrained solve) are matrix-matrix products; the element kernel, the bit law (
 Newton) and the fixed-point bookkeeping run per row, each row with its own iteration count: a
 row whose fixed point has stopped is frozen and leaves the products. Every other part of a row
 is written as in ``run_steps``, so a row is its single run bit for bit while the products are
-the C loop's (``projection.rows_product``: up to SMALL_ROWS stacked rows, i.e. batches of up
+the C loop's (``projection.rows_product_into``: up to SMALL_ROWS stacked rows, i.e. batches of up
 to 4); beyond, it depends on the others only through the round-off of BLAS's matrix-matrix
 products (none where its kernels sum in order, as OpenBLAS's here). The step allocates its
 arrays once per call. The rows' nodal fields are advanced with them, as in ``run_steps``.
@@ -24,6 +24,7 @@ from drillstring_ros.dynamics.projection import (
     nodal_rows,
     nodal_rows_into,
     scratch,
+    scratch_rows,
 )
 from drillstring_ros.dynamics.state import (
     BIT_CONTACT,
@@ -137,7 +138,7 @@ def run_batch_steps(
         m = live.size
         if m == 0:
             return n
-        wk = (work[0][: 2 * m], work[1][: 2 * m], work[2][: 2 * m])
+        wk = scratch_rows(work, m)
         for j in range(m):
             r = live[j]
             begun[j, 0], begun[j, 1], theta[j] = begin_step(
@@ -185,7 +186,7 @@ def run_batch_steps(
                 row = fields[live[j]]
                 dk[i] = nd_k[j]
                 newmark_rates(nd_k[j], row[0], row[1], row[2], nd_vh[j], coef, dt, dvk[i], dak[i])
-            wa = (work[0][: 2 * na], work[1][: 2 * na], work[2][: 2 * na])
+            wa = scratch_rows(work, na)
             nodal_forces_rows_into(
                 dk[:na], dvk[:na], dak[:na], *force_args, nt[:na], forces[:na], wa
             )
@@ -343,5 +344,4 @@ def project_rows(x, rows, fam, gathered, nodal, work):
     k = rows.size
     for i in range(k):
         gathered[i] = x[rows[i]]
-    part = (work[0][: 2 * k], work[1][: 2 * k], work[2][: 2 * k])
-    nodal_rows_into(gathered[:k], fam, nodal[:k], part)
+    nodal_rows_into(gathered[:k], fam, nodal[:k], scratch_rows(work, k))

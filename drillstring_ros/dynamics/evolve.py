@@ -107,8 +107,8 @@ class Periods:
         if speed is not None:
             sim.set_setpoint(speed)
         start = sim.time
-        lateral = self.lateral.upcoming(start, self.period, most)
-        samples, error = sim.periods(most, self.steps, lateral if self.profiles else None)
+        lateral = self.lateral.upcoming(start, self.period, most) if self.profiles else None
+        samples, error = sim.periods(most, self.steps, lateral)
         times = [start + k * self.period for k in range(1, len(samples) + 1)]
         return [(sample, self.lateral(t)) for sample, t in zip(samples, times, strict=True)], error
 

@@ -24,7 +24,7 @@ from drillstring_ros.dynamics.native import c_rows_product
 
 PAIR_TOLERANCE = 1e-12  # relative difference of the two planes' blocks left to round-off
 DIAGONAL_TOLERANCE = 1e-14  # off-diagonal entries of a diagonal block relative to its largest
-SMALL_ROWS = 8  # products with at most this many rows by loops (``rows_product``), BLAS beyond
+SMALL_ROWS = 8  # products with at most this many rows by the C loop (``rows_product_into``)
 
 
 def _diagonal_row(block: np.ndarray) -> np.ndarray:
@@ -44,7 +44,7 @@ def paired_blocks(blocks: tuple) -> tuple:
     block to ``PAIR_TOLERANCE`` relative to the largest entry, and the blocks diagonal to
     ``DIAGONAL_TOLERANCE`` held as their diagonal (module docstring); a fifth entry holds the
     y block transposed (contiguous) when it serves both planes as a full block, for
-    ``rows_product``, else it is empty."""
+    ``rows_product_into``, else it is empty."""
     by, bz = blocks[2], blocks[3]
     scale = np.abs(by).max() if by.size else 0.0
     if by.shape == bz.shape and np.all(np.abs(by - bz) <= PAIR_TOLERANCE * scale):
@@ -68,14 +68,6 @@ def rows_product_into(x, m, out):
 
 
 @njit(cache=True)
-def rows_product(x, m):
-    """x (c, n) @ m (n, k) as a new array (``rows_product_into``)."""
-    out = np.empty((x.shape[0], m.shape[1]))
-    rows_product_into(x, m, out)
-    return out
-
-
-@njit(cache=True)
 def scratch(rows, ny, n_nodes):
     """The scratch arrays of the ``*_into`` products of ``rows`` rows, 2 per row (the planes):
     the lateral coordinates of both planes stacked (n_y columns, zero past n_z), their products
@@ -85,6 +77,12 @@ def scratch(rows, ny, n_nodes):
         np.empty((2 * rows, ny)),
         np.empty((2 * rows, 2 * n_nodes)),
     )
+
+
+@njit(cache=True)
+def scratch_rows(work, rows):
+    """The part of a ``scratch`` for the first ``rows`` rows (views)."""
+    return (work[0][: 2 * rows], work[1][: 2 * rows], work[2][: 2 * rows])
 
 
 @njit(cache=True)
@@ -143,15 +141,6 @@ def block_rows_into(blocks, idx, x, out, work):
         _scaled_rows(blocks[3], iz, x, out)
     elif iz.size:
         out[:, iz] = np.ascontiguousarray(x[:, iz]) @ blocks[3].T
-
-
-@njit(cache=True)
-def block_rows(blocks, idx, x):
-    """Each row of x (R, n) times a block-diagonal matrix held as ``paired_blocks``, as a new
-    array (``block_rows_into``)."""
-    out = np.empty(x.shape)
-    block_rows_into(blocks, idx, x, out, scratch(x.shape[0], idx[2].size, 0))
-    return out
 
 
 @njit(cache=True, fastmath=CONTRACT)

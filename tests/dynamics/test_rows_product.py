@@ -1,13 +1,20 @@
-"""projection.rows_product: the C loop product of few rows against numpy's, on both sides of the
-switch to BLAS, odd row counts included, with column counts that leave a partial block of the
-C loop (of 16 columns) and sums longer than its padded copies (of 64 rows)."""
+"""projection.rows_product_into: the C loop product of few rows against numpy's, on both sides
+of the switch to BLAS, odd row counts included, with column counts that leave a partial block
+of the C loop (of 16 columns) and sums longer than its padded copies (of 64 rows); every entry
+of the output is written."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from drillstring_ros.dynamics.projection import SMALL_ROWS, rows_product
+from drillstring_ros.dynamics.projection import SMALL_ROWS, rows_product_into
+
+
+def rows_product(x: np.ndarray, m: np.ndarray) -> np.ndarray:
+    out = np.full((x.shape[0], m.shape[1]), np.nan)
+    rows_product_into(x, m, out)
+    return out
 
 
 @pytest.mark.parametrize('shape', [(79, 114), (114, 79), (200, 5), (16, 32)])

@@ -48,6 +48,8 @@ from drillstring_ros.dynamics.step_parts import (
     newmark_predictor,
     newmark_rates,
     same_flags,
+    step_history,
+    top_multiplier,
 )
 
 
@@ -93,7 +95,7 @@ def run_batch_steps(
     failure) gets ``failed[r]`` True and stays at its last good step; the call then returns
     after that step. Returns the number of steps taken by the rows that did not fail.
     """
-    a0, a1, beta, gamma, top_stiffness = coef  # NewmarkCoefficients
+    a1, top_stiffness = coef[1], coef[4]  # NewmarkCoefficients
     bit_rows = np.ascontiguousarray(bit_modes.T)
     R, nq = Q.shape
     nn = touching.shape[1]
@@ -102,8 +104,7 @@ def run_batch_steps(
     fam = force_args[0]
     nf = fields.shape[2]
     # The arrays of a step, allocated once per call; the first m (or act.size) rows are used.
-    vel_history = np.empty((R, nq))
-    histories = np.empty((2, R, nq))  # the mass and damping histories
+    terms = np.empty((R, 3, nq))  # per row: velocity, mass and damping histories
     history = np.empty((R, nq))
     damping = np.empty((R, nq))
     qk = np.empty((R, nq))
@@ -113,8 +114,7 @@ def run_batch_steps(
     gathered = np.empty((R, nq))
     theta = np.empty(R)
     begun = np.empty((R, 2))  # top speed, static WOB
-    bit_disp_start = np.empty((R, 2))
-    bit_vel_history = np.empty((R, 2))
+    bit_terms = np.empty((R, 2, 2))  # per row: the bit rows of its velocity history and of q
     bit_disp_free = np.empty((R, 2))
     bit_speed_free = np.empty(2)
     bit_force = np.empty((R, 2))
@@ -144,20 +144,7 @@ def run_batch_steps(
             begun[j, 0], begun[j, 1], theta[j] = begin_step(
                 state[r], drive[r], new_drive[r], drive_params, max_accel, wob_rate, dt
             )
-            q, v, a = Q[r], V[r], A[r]
-            h0 = h1 = b0 = b1 = 0.0
-            for i in range(nq):
-                vh = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
-                vel_history[j, i] = vh
-                histories[0, j, i] = a0 * q[i] + v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i]
-                histories[1, j, i] = a1 * q[i] - vh
-                qk[j, i] = q[i] + dt * v[i] + 0.5 * dt * dt * a[i]
-                h0 += bit_rows[0, i] * vh
-                h1 += bit_rows[1, i] * vh
-                b0 += bit_rows[0, i] * q[i]
-                b1 += bit_rows[1, i] * q[i]
-            bit_vel_history[j, 0], bit_vel_history[j, 1] = h0, h1
-            bit_disp_start[j, 0], bit_disp_start[j, 1] = b0, b1
+            step_history(Q[r], V[r], A[r], coef, dt, bit_rows, terms[j], qk[j], bit_terms[j])
             row = fields[r]  # its q, v, a fields
             newmark_predictor(row[0], row[1], row[2], coef, dt, nd_k[j], nd_vh[j])
             st = state[r]
@@ -170,8 +157,8 @@ def run_batch_steps(
             iters[j] = 0
             going[j] = True
             done[j] = False
-        block_rows_into(Mr_b, idx, histories[0, :m], history[:m], wk)
-        block_rows_into(Cr_b, idx, histories[1, :m], damping[:m], wk)
+        block_rows_into(Mr_b, idx, terms[:m, 1], history[:m], wk)
+        block_rows_into(Cr_b, idx, terms[:m, 2], damping[:m], wk)
         for j in range(m):
             for i in range(nq):
                 history[j, i] += damping[j, i]
@@ -208,8 +195,8 @@ def run_batch_steps(
                 r = live[j]
                 st = state[r]
                 for k in range(2):
-                    free = a1 * (bit_disp_free[i, k] - bit_disp_start[j, k])
-                    bit_speed_free[k] = free + bit_vel_history[j, k]
+                    free = a1 * (bit_disp_free[i, k] - bit_terms[j, 1, k])
+                    bit_speed_free[k] = free + bit_terms[j, 0, k]
                 ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = _bit_forces(
                     bit_speed_free,
                     bit_disp_free[i],
@@ -275,10 +262,8 @@ def run_batch_steps(
                 failed[r] = True
                 stop = True
                 continue
-            mult = theta[j] * top_stiffness
-            for i in range(nq):
-                x = rhs[j, i] + bit_modes[i, 0] * bit_force[j, 0]
-                mult -= r_top[i] * (x + bit_modes[i, ROTATION] * bit_force[j, ROTATION])
+            f_u, f_t = bit_force[j, 0], bit_force[j, ROTATION]
+            mult = top_multiplier(theta[j], top_stiffness, rhs[j], bit_modes, f_u, f_t, r_top)
             values = (
                 theta[j],
                 begun[j, 0],
@@ -299,7 +284,7 @@ def run_batch_steps(
                 qk[j],
                 coef,
                 dt,
-                vel_history[j],
+                terms[j, 0],
                 touching[r],
                 new_touching[r],
                 state[r],

@@ -73,6 +73,8 @@ from drillstring_ros.dynamics.step_parts import (
     newmark_predictor,
     newmark_rates,
     same_flags,
+    step_history,
+    top_multiplier,
 )
 
 
@@ -189,21 +191,19 @@ def run_steps(
     static WOB (the compensation force at the bit) approaches the WOB setpoint at ``wob_rate``
     N/s.
     """
-    a0, a1, beta, gamma, top_stiffness = coef  # NewmarkCoefficients
+    a1, top_stiffness = coef[1], coef[4]  # NewmarkCoefficients
     (
         bit_rows,
         new_touching,
         bit_force,
         rhs,
         qk,
-        vel_history,
-        history_terms,
+        terms,
         history,
         damping,
         forces,
         q_free,
-        bit_vel_history,
-        bit_disp_start,
+        bit_terms,
         bit_disp_free,
         bit_speed_free,
         nd_k,
@@ -217,27 +217,17 @@ def run_steps(
     nq = q.size
     fam = force_args[0]
     nd_q, nd_v, nd_a = fields[0], fields[1], fields[2]  # the nodal fields (module docstring)
+    vel_history = terms[0]
+    bit_vel_history, bit_disp_start = bit_terms[0], bit_terms[1]
     for n in range(n_steps):
         new_speed, wob0, theta = begin_step(
             state, drive, new_drive, drive_params, max_accel, wob_rate, dt
         )
-        h0 = h1 = b0 = b1 = 0.0
-        for i in range(nq):
-            vh = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
-            vel_history[i] = vh
-            history_terms[0, i] = a0 * q[i] + v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i]
-            history_terms[1, i] = a1 * q[i] - vh
-            qk[i] = q[i] + dt * v[i] + 0.5 * dt * dt * a[i]
-            h0 += bit_rows[0, i] * vh
-            h1 += bit_rows[1, i] * vh
-            b0 += bit_rows[0, i] * q[i]
-            b1 += bit_rows[1, i] * q[i]
-        block_rows_into(Mr_b, idx, history_terms[0:1], history, work)
-        block_rows_into(Cr_b, idx, history_terms[1:2], damping, work)
+        step_history(q, v, a, coef, dt, bit_rows, terms, qk, bit_terms)
+        block_rows_into(Mr_b, idx, terms[1:2], history, work)
+        block_rows_into(Cr_b, idx, terms[2:3], damping, work)
         for i in range(nq):
             history[0, i] += damping[0, i]
-        bit_vel_history[0], bit_vel_history[1] = h0, h1
-        bit_disp_start[0], bit_disp_start[1] = b0, b1
         newmark_predictor(nd_q, nd_v, nd_a, coef, dt, nd_k[0], nd_vh)
         mode = state[BIT_CONTACT]
         w_guess = state[BIT_SPEED_GUESS]
@@ -313,10 +303,9 @@ def run_steps(
             nodal_rows_into(qk.reshape(1, -1), fam, nd_k, work)
         if not converged or not all_finite(qk):
             return n
-        top_torque = theta * top_stiffness
-        for i in range(nq):
-            x = rhs[i] + bit_modes[i, AXIAL] * bit_force[AXIAL]
-            top_torque -= r_top[i] * (x + bit_modes[i, ROTATION] * bit_force[ROTATION])
+        top_torque = top_multiplier(
+            theta, top_stiffness, rhs, bit_modes, bit_force[AXIAL], bit_force[ROTATION], r_top
+        )
         commit_step(
             q,
             v,

@@ -134,6 +134,38 @@ def accepted(it, change, scale, last_change, contraction, unmeasured, tol, same_
 
 
 @njit(cache=True)
+def step_history(q, v, a, coef, dt, bit_rows, terms, qk, bit_terms):
+    """One pass over q, v, a (n,) of a step: ``terms`` (3, n) the velocity history, the mass
+    history a0 q + v / (beta dt) + (1/(2 beta) - 1) a and the damping history a1 q - velocity
+    history, ``qk`` the predicted displacement, ``bit_terms`` (2, 2) the bit rows of the velocity
+    history and of q (all overwritten; as ``newmark_predictor``)."""
+    a0, a1, beta, gamma, _ = coef
+    h0 = h1 = b0 = b1 = 0.0
+    for i in range(q.size):
+        vh = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
+        terms[0, i] = vh
+        terms[1, i] = a0 * q[i] + v[i] / (beta * dt) + (0.5 / beta - 1.0) * a[i]
+        terms[2, i] = a1 * q[i] - vh
+        qk[i] = q[i] + dt * v[i] + 0.5 * dt * dt * a[i]
+        h0 += bit_rows[0, i] * vh
+        h1 += bit_rows[1, i] * vh
+        b0 += bit_rows[0, i] * q[i]
+        b1 += bit_rows[1, i] * q[i]
+    bit_terms[0, 0], bit_terms[0, 1], bit_terms[1, 0], bit_terms[1, 1] = h0, h1, b0, b1
+
+
+@njit(cache=True)
+def top_multiplier(theta, top_stiffness, rhs, bit_modes, force_u, torque, r_top):
+    """The top-torque multiplier (N m) of a converged step: theta top_stiffness - r_top . (rhs
+    + B (force_u, torque)), ``rhs`` the step's right-hand side without the bit forces."""
+    mult = theta * top_stiffness
+    for i in range(rhs.size):
+        x = rhs[i] + bit_modes[i, AXIAL] * force_u
+        mult -= r_top[i] * (x + bit_modes[i, ROTATION] * torque)
+    return mult
+
+
+@njit(cache=True)
 def newmark_predictor(q, v, a, coef, dt, qk, vel_history):
     """qk, vel_history (overwritten): the predicted displacement q + dt v + dt^2/2 a and the
     velocity history (1 - gamma/beta) v + dt (1 - gamma/(2 beta)) a of a step from q, v, a."""
@@ -226,21 +258,23 @@ def step_workspace(bit_modes: np.ndarray, fam: tuple) -> tuple:
     """The arrays ``run_steps`` fills at every step, allocated once per simulator (none is read
     before it is written in a step): the bit modes as rows (2, n), then for ``bit_modes`` (n, 2)
     and the ``forces.ModalFamilies`` ``fam`` the contact flags of the iterate, the bit forces,
-    the right-hand side, the iterate, the velocity history (n each), the mass and damping
-    histories (2, n) and their products, the nonlinear forces and the constrained solution
-    (1, n each), the bit's velocity history, start and free displacements and free velocity
-    (2 each), the nodal fields of the iterate (displacement, velocity, acceleration) and of the
-    velocity history (6 n_nodes each), and the ``projection.scratch`` of one row."""
+    the right-hand side, the iterate (n each), the history terms (3, n: ``step_history``), the
+    mass and damping histories' products, the nonlinear forces and the constrained solution
+    (1, n each), the bit rows of the history terms (2, 2: ``step_history``), the bit's free
+    displacements and free velocity (2 each), the nodal fields of the iterate (displacement,
+    velocity, acceleration) and of the velocity history (6 n_nodes each), and the
+    ``projection.scratch`` of one row."""
     nq = bit_modes.shape[0]
     n_nodes = fam[4].shape[0]
     return (
         np.ascontiguousarray(bit_modes.T),
         np.zeros(n_nodes, dtype=np.bool_),
         np.zeros(2),
-        *(np.zeros(nq) for _ in range(3)),
-        np.zeros((2, nq)),
+        *(np.zeros(nq) for _ in range(2)),
+        np.zeros((3, nq)),
         *(np.zeros((1, nq)) for _ in range(4)),
-        *(np.zeros(2) for _ in range(4)),
+        np.zeros((2, 2)),
+        *(np.zeros(2) for _ in range(2)),
         *(np.zeros((1, 6 * n_nodes)) for _ in range(3)),
         np.zeros(6 * n_nodes),
         scratch(1, fam[2].size, n_nodes),

@@ -1,7 +1,7 @@
 """projection.rows_product_into: the C loop product of few rows against numpy's, on both sides
 of the switch to BLAS, odd row counts included, with column counts that leave a partial block
-of the C loop (of 16 columns) and sums longer than its padded copies (of 64 rows); every entry
-of the output is written."""
+of the C loop (of 16 columns, its last vector partial or not); every entry of the output is
+written, and a column's sums are the same bits wherever it falls in the blocks."""
 
 from __future__ import annotations
 
@@ -28,3 +28,17 @@ def test_rows_product_is_the_matrix_product(rows: int, shape: tuple[int, int]) -
     if rows <= SMALL_ROWS:  # the C loop: a row's result does not depend on the other rows
         assert np.array_equal(rows_product(x[:1], m)[0], rows_product(x, m)[0])
         assert np.array_equal(rows_product(x[-1:], m)[0], rows_product(x, m)[-1])
+
+
+@pytest.mark.parametrize('k', [1, 2, 3, 4, 5, 15, 16, 17, 19, 31, 79, 114])
+def test_a_column_is_the_same_in_every_block(k: int) -> None:
+    """Each column alone, and the columns from each offset on (every tail width and vector
+    alignment), give the bits of the whole product: every sum is one chain in the order of i."""
+    rng = np.random.default_rng(k)
+    x, m = rng.normal(size=(2, 83)), rng.normal(size=(83, k))
+    whole = rows_product(x, m)
+    for j in range(k):
+        assert np.array_equal(
+            rows_product(x, np.ascontiguousarray(m[:, j : j + 1]))[:, 0], whole[:, j]
+        )
+        assert np.array_equal(rows_product(x, np.ascontiguousarray(m[:, j:])), whole[:, j:])

@@ -59,7 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar='B',
         help='realizations advanced together per worker call (default 8); the results '
-        'depend on it through round-off only',
+        'do not depend on it',
     )
     parser.add_argument(
         '--scheduler',

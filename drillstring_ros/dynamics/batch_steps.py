@@ -5,10 +5,9 @@ germ. Per step, the linear products of all rows (history, modal <-> nodal projec
 constrained solve) are matrix-matrix products; the element kernel, the bit law (with its stall
 Newton) and the fixed-point bookkeeping run per row, each row with its own iteration count: a
 row whose fixed point has stopped is frozen and leaves the products. Every other part of a row
-is written as in ``run_steps``, so a row is its single run bit for bit while the products are
-the C loop's (``projection.rows_product_into``: up to SMALL_ROWS stacked rows, i.e. batches of up
-to 4); beyond, it depends on the others only through the round-off of BLAS's matrix-matrix
-products (none where its kernels sum in order, as OpenBLAS's here). The step allocates its
+is written as in ``run_steps`` and the products are the C loop's
+(``projection.rows_product_into``: a row's sums do not depend on the other rows), so a row is
+its single run bit for bit, whatever the batch size. The step allocates its
 arrays once per call. The rows' nodal fields are advanced with them, as in ``run_steps``.
 """
 

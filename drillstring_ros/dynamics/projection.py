@@ -24,7 +24,6 @@ from drillstring_ros.dynamics.native import c_rows_product
 
 PAIR_TOLERANCE = 1e-12  # relative difference of the two planes' blocks left to round-off
 DIAGONAL_TOLERANCE = 1e-14  # off-diagonal entries of a diagonal block relative to its largest
-SMALL_ROWS = 8  # products with at most this many rows by the C loop (``rows_product_into``)
 
 
 def _diagonal_row(block: np.ndarray) -> np.ndarray:
@@ -42,26 +41,28 @@ def _diagonal_row(block: np.ndarray) -> np.ndarray:
 def paired_blocks(blocks: tuple) -> tuple:
     """Family blocks (axial, torsional, y, z) with the z block emptied when it equals the y
     block to ``PAIR_TOLERANCE`` relative to the largest entry, and the blocks diagonal to
-    ``DIAGONAL_TOLERANCE`` held as their diagonal (module docstring); a fifth entry holds the
-    y block transposed (contiguous) when it serves both planes as a full block, for
-    ``rows_product_into``, else it is empty."""
+    ``DIAGONAL_TOLERANCE`` held as their diagonal (module docstring); a fifth and a sixth entry
+    hold the y and z blocks transposed (contiguous) where they are held as full blocks, for
+    ``rows_product_into``, else they are empty."""
     by, bz = blocks[2], blocks[3]
     scale = np.abs(by).max() if by.size else 0.0
     if by.shape == bz.shape and np.all(np.abs(by - bz) <= PAIR_TOLERANCE * scale):
         blocks = (*blocks[:3], np.zeros((0, 0)))
     held = tuple(_diagonal_row(b) for b in blocks)
-    paired = held[3].size == 0 and held[2].shape[0] == by.shape[0]
-    return (*held, np.ascontiguousarray(held[2].T) if paired else np.zeros((0, 0)))
+    return (*held, *(_transposed(held[i], blocks[i]) for i in (2, 3)))
+
+
+def _transposed(held: np.ndarray, block: np.ndarray) -> np.ndarray:
+    """``held`` transposed (contiguous) when it is the full square ``block``, else empty."""
+    full = held.size > 0 and held.shape[0] == block.shape[0]
+    return np.ascontiguousarray(held.T) if full else np.zeros((0, 0))
 
 
 @njit(cache=True)
 def rows_product_into(x, m, out):
-    """out (c, k) = x (c, n) @ m (n, k). Up to SMALL_ROWS rows by the C loop
-    (``rows_product.c``: each entry summed in the order of n, whatever the other rows; 1.5 x as
-    fast as the loops numba makes of it and twice as fast as BLAS at two rows); BLAS beyond."""
-    if x.shape[0] > SMALL_ROWS:
-        out[:] = x @ m
-        return
+    """out (c, k) = x (c, n) @ m (n, k) by the C loop (``rows_product.c``: each entry summed in
+    the order of n, whatever the other rows, so a row is the same bits alone or in a batch; 4 x
+    as fast as BLAS at 2 rows, 1.3-1.4 x at 16 and 32, as fast at 128)."""
     x = np.ascontiguousarray(x)
     m = np.ascontiguousarray(m)
     c_rows_product(x.shape[0], x.shape[1], m.shape[1], x.ctypes, m.ctypes, out.ctypes)
@@ -108,6 +109,22 @@ def _small_rows(block, ix, x, out):
 
 
 @njit(cache=True)
+def _full_rows(block_t, ix, x, out, work):
+    """out[:, ix] = x[:, ix] @ block.T for a full block (``block_t`` its transpose, contiguous)
+    by the C loop, through the parts of the ``scratch`` ``work`` that hold no zeros."""
+    rows, k = x.shape[0], ix.size
+    xs = work[2].ravel()[: rows * k].reshape(rows, k)
+    ps = work[1].ravel()[: rows * k].reshape(rows, k)
+    for r in range(rows):
+        for i in range(k):
+            xs[r, i] = x[r, ix[i]]
+    rows_product_into(xs, block_t, ps)
+    for r in range(rows):
+        for i in range(k):
+            out[r, ix[i]] = ps[r, i]
+
+
+@njit(cache=True)
 def block_rows_into(blocks, idx, x, out, work):
     """out (R, n) = each row of x (R, n) times a block-diagonal matrix held as ``paired_blocks``
     (``work`` the ``scratch`` of R rows)."""
@@ -136,11 +153,11 @@ def block_rows_into(blocks, idx, x, out, work):
             for k in range(nz):
                 out[r, iz[k]] = prod[2 * r + 1, k]
         return
-    out[:, iy] = np.ascontiguousarray(x[:, iy]) @ blocks[2].T
+    _full_rows(blocks[4], iy, x, out, work)
     if blocks[3].shape[0] != iz.size:
         _scaled_rows(blocks[3], iz, x, out)
     elif iz.size:
-        out[:, iz] = np.ascontiguousarray(x[:, iz]) @ blocks[3].T
+        _full_rows(blocks[5], iz, x, out, work)
 
 
 @njit(cache=True, fastmath=CONTRACT)

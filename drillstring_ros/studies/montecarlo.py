@@ -10,10 +10,9 @@ batch left to run alone at the end), each advanced together in one vectorized st
 imported the simulator stack, and given the modal basis computed once by the parent) or on a
 Dask cluster (``scheduler='tcp://host:port'``). Each process builds its batch (on one modal
 basis, as many rows as the largest batch) once and redraws the germs with ``Simulator.reset``.
-A batch's results depend on the batch size only (through the round-off of BLAS's
-matrix-matrix products beyond 4 rows: ``dynamics.batch_steps``), never on the number of
-workers, and they are aggregated in realization order. A realization whose simulation fails is
-recorded as failed; the others of its batch go on.
+A realization's results are its single run's bit for bit (``dynamics.batch_steps``), whatever
+the batch size and the number of workers, and they are aggregated in realization order. A
+realization whose simulation fails is recorded as failed; the others of its batch go on.
 """
 
 from __future__ import annotations
@@ -306,7 +305,7 @@ def run(
     """Run the mean model and ``realizations`` realizations of dispersion ``delta``.
 
     ``seed`` None takes the configuration's uncertainty.seed. ``batch`` realizations are
-    advanced together (the results depend on it through round-off). ``workers`` local processes
+    advanced together (the results do not depend on it). ``workers`` local processes
     (default: all cores; 1 = in this process) unless ``scheduler`` names a Dask scheduler
     (``tcp://host:port``). ``progress`` None shows a bar only on a terminal outside CI.
     ``on_result`` is called with each Summary in realization order (with its full record in

@@ -1,25 +1,17 @@
-"""Batched realizations: each row of a Batch is its single run (bit for bit while the batch's
-products are the C loop's, to round-off beyond), and a row that fails leaves the others
-running."""
+"""Batched realizations: each row of a Batch is its single run bit for bit, whatever the batch
+size (the products are the C loop's, whose sums do not depend on the other rows), and a row
+that fails leaves the others running."""
 
 import numpy as np
 import pytest
 
 import drillstring_ros as ds
-from drillstring_ros.dynamics import state as slot
 from drillstring_ros.dynamics.batch import Batch
-from drillstring_ros.dynamics.projection import SMALL_ROWS
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.studies.montecarlo import with_delta
 
 SEED = 4
 STEPS = 200  # 0.5 s at the default dt
-# BLAS's matrix-matrix products (batches of more than SMALL_ROWS / 2 rows) against the C loop's,
-# relative to the largest entry, as measured after 0.5 s with sums of another order: 4e-13 on
-# q, 2e-12 on v, 1.2e-8 on a (the stiff modes' accelerations amplify it), 1e-10 on the bit
-# forces. The bounds leave a margin of 10 to 100.
-BOUND = {'_q': 1e-10, '_v': 1e-10, '_a': 1e-6}
-STATE_BOUND = 1e-9
 
 
 @pytest.fixture(scope='module')
@@ -45,13 +37,7 @@ def new_batch(config, rows: int) -> Batch:
     return batch
 
 
-def close(a: np.ndarray, b: np.ndarray, name: str = '_q') -> bool:
-    return bool(np.abs(a - b).max() <= BOUND[name] * np.abs(b).max())
-
-
-def test_rows_are_their_single_runs_bit_for_bit(config, singles):
-    batch = new_batch(config, 3)  # 6 stacked lateral rows: the C loop (SMALL_ROWS)
-    batch.advance(STEPS)
+def same_as_singles(batch: Batch, singles: list[Simulator]) -> None:
     assert not batch.failed.any()
     for r, sim in enumerate(singles):
         row = batch.sims[r]
@@ -62,18 +48,26 @@ def test_rows_are_their_single_runs_bit_for_bit(config, singles):
         assert row.stats.steps == sim.stats.steps == STEPS
 
 
-def test_rows_of_a_large_batch_follow_their_single_runs(config, singles):
-    batch = new_batch(config, SMALL_ROWS)  # 2 SMALL_ROWS stacked rows: BLAS
+@pytest.mark.parametrize('rows', [3, 8, 9])
+def test_rows_are_their_single_runs_bit_for_bit(config, singles, rows):
+    """Blocks of 4, 2 and 1 stacked lateral rows in the C loop (2 per realization)."""
+    batch = new_batch(config, rows)
     batch.advance(STEPS)
-    assert not batch.failed.any()
-    for r, sim in enumerate(singles):
-        row = batch.sims[r]
-        for name in ('_q', '_v', '_a'):
-            assert close(getattr(row, name), getattr(sim, name), name), (r, name)
-        for k in (slot.WOB, slot.TOB, slot.TOP_TORQUE, slot.HOLE):
-            assert row._st[k] == pytest.approx(sim._st[k], rel=STATE_BOUND, abs=1e-12), (r, k)
-        assert row._st[slot.BIT_CONTACT] == sim._st[slot.BIT_CONTACT]
-        assert np.array_equal(row._touching, sim._touching)
+    same_as_singles(batch, singles)
+
+
+def test_unpaired_planes_are_their_single_runs_bit_for_bit(config):
+    """An odd lateral mode count: the planes' blocks differ in size, each its own product."""
+    odd = with_delta(ds.load_config(None, {'discretization': {'modes': {'lateral': 41}}}), 0.1)
+    singles = []
+    for i in range(2):
+        sim = Simulator(odd, seed=SEED, realization=i)
+        sim._run(STEPS, sim.dt, 0)
+        singles.append(sim)
+    assert singles[0]._Cr_b[3].size and singles[0]._Cr_b[5].size  # not paired
+    batch = new_batch(odd, 5)
+    batch.advance(STEPS)
+    same_as_singles(batch, singles)
 
 
 def test_a_failed_row_leaves_the_others_running(config, singles):
@@ -86,7 +80,7 @@ def test_a_failed_row_leaves_the_others_running(config, singles):
     assert batch.failed_at[1] == pytest.approx(STEPS // 2 * config.integrator.dt)
     for r in (0, 2):
         assert batch.sims[r].time == singles[r].time
-        assert close(batch.sims[r]._q, singles[r]._q), r
+        assert np.array_equal(batch.sims[r]._q, singles[r]._q), r
     signals = batch.signals(10)
     assert all(len(v) == 3 for v in signals.values())
 
@@ -127,5 +121,5 @@ def test_a_record_goes_on_past_a_failed_row(config):
         assert batch.sims[r].time == pytest.approx(
             (STEPS // 2 + 25 * SAMPLE_STEPS) * batch.sims[r].dt
         )
-        assert close(record['rop'][r], good['rop'][r], '_v'), r
+        assert np.array_equal(record['rop'][r], good['rop'][r]), r
     assert np.all(np.isnan(record['radial'][1]))  # the failed row repeats its (NaN) state

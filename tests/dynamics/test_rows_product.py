@@ -1,14 +1,14 @@
-"""projection.rows_product_into: the C loop product of few rows against numpy's, on both sides
-of the switch to BLAS, odd row counts included, with column counts that leave a partial block
-of the C loop (of 16 columns, its last vector partial or not); every entry of the output is
-written, and a column's sums are the same bits wherever it falls in the blocks."""
+"""projection.rows_product_into: the C loop product against numpy's, for every block of rows
+(4, 2, 1) and column counts that leave a partial block (its last vector partial or not); every
+entry of the output is written, and a row's or a column's sums are the same bits wherever it
+falls in the blocks."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from drillstring_ros.dynamics.projection import SMALL_ROWS, rows_product_into
+from drillstring_ros.dynamics.projection import rows_product_into
 
 
 def rows_product(x: np.ndarray, m: np.ndarray) -> np.ndarray:
@@ -18,16 +18,16 @@ def rows_product(x: np.ndarray, m: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.parametrize('shape', [(79, 114), (114, 79), (200, 5), (16, 32)])
-@pytest.mark.parametrize('rows', [1, 2, 3, SMALL_ROWS - 1, SMALL_ROWS, SMALL_ROWS + 1, 16])
+@pytest.mark.parametrize('rows', [1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 33])
 def test_rows_product_is_the_matrix_product(rows: int, shape: tuple[int, int]) -> None:
     rng = np.random.default_rng(rows)
     x, m = rng.normal(size=(rows, shape[0])), rng.normal(size=shape)
     want = x @ m
     bound = shape[0] * np.finfo(float).eps * (np.abs(x) @ np.abs(m))  # sums of n products
     assert np.all(np.abs(rows_product(x, m) - want) <= bound)
-    if rows <= SMALL_ROWS:  # the C loop: a row's result does not depend on the other rows
-        assert np.array_equal(rows_product(x[:1], m)[0], rows_product(x, m)[0])
-        assert np.array_equal(rows_product(x[-1:], m)[0], rows_product(x, m)[-1])
+    whole = rows_product(x, m)
+    for r in range(rows):  # a row's result does not depend on the other rows
+        assert np.array_equal(rows_product(x[r : r + 1], m)[0], whole[r])
 
 
 @pytest.mark.parametrize('k', [1, 2, 3, 4, 5, 15, 16, 17, 19, 31, 79, 114])

@@ -105,15 +105,14 @@ def test_solver_error_is_recorded_as_failed(config, monkeypatch):
     assert js['realizations'] == 2 and js['failed'][0]['realization'] == 1
 
 
-def test_batch_size_changes_results_by_round_off_only(config, local_run):
-    """Batches of 2 on 1 and 2 workers: the same bits; against one batch: round-off."""
+def test_batch_size_does_not_change_results_bit_for_bit(config, local_run):
+    """Batches of 2 on 1 and 2 workers and one batch of 5: the same bits."""
     one = montecarlo.run(config, 0.1, 4, seed=11, spec=SPEC, workers=1, batch=2)
     two = montecarlo.run(config, 0.1, 4, seed=11, spec=SPEC, workers=2, batch=2)
-    assert rows(one) == rows(two)
+    assert rows(one) == rows(two) == rows(local_run)
     for k in local_run.stats.windows:
         np.testing.assert_array_equal(one.stats.windows[k], two.stats.windows[k])
-        ref = local_run.stats.windows[k]
-        assert np.abs(one.stats.windows[k] - ref).max() <= 1e-9 * np.abs(ref).max(), k
+        np.testing.assert_array_equal(one.stats.windows[k], local_run.stats.windows[k])
 
 
 def test_batches_share_the_tasks_evenly():

@@ -25,12 +25,13 @@ class Logger(Protocol):
 class RunStats:
     """Counters of the run, written by the stepping thread, read under the loop's lock."""
 
-    node_time: float = 0.0  # s, published simulation time
+    node_time: float = 0.0  # s, simulation time of the last sample computed
     steps: int = 0  # control periods computed
     run_sim: float = 0.0  # s of simulated time while paced (warm-up excluded)
     run_wall: float = 0.0  # s of wall time spent on it
     run_cpu: float = 0.0  # s of CPU time of the stepping thread spent on it
     run_step_cpu: float = 0.0  # of which in Simulator.step
+    publish_cpu: float = 0.0  # s of CPU time of the emitter thread (free running)
     cost_sum: float = 0.0  # s of wall time in Simulator.step
     cost_max: float = 0.0
     iterations_sum: int = 0

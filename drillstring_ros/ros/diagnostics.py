@@ -129,7 +129,8 @@ def summary_text(name: str, snap: Snapshot, summary: RunSummary, sinks: list[Ope
     if s.run_cpu > 0.0:
         lines.append(
             f'simulated s per CPU s of the stepping thread: {s.run_sim / s.run_cpu:.2f}, '
-            f'{100.0 * s.run_step_cpu / s.run_cpu:.1f} % of it in the simulator'
+            f'{100.0 * s.run_step_cpu / s.run_cpu:.1f} % of it in the simulator; the publishing '
+            f'thread {s.publish_cpu:.2f} CPU s'
         )
     lines.append(f'real_time_factor asked: {snap.target:g}')
     lines.append(f'commands: {s.accepted} accepted, {s.rejected} rejected')

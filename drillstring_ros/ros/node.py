@@ -172,7 +172,7 @@ class SimNode(Node):
         self._loop.update(values)
 
     def _on_command(self, msg: TopDriveCommand) -> None:
-        self._loop.command(msg.speed, received(msg.header))
+        self._loop.testbed.speed_command(msg.speed, received(msg.header))
 
     def _on_wob_command(self, msg: WobCommand) -> None:
         self._loop.testbed.wob_command(msg.wob, received(msg.header))

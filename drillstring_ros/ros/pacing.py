@@ -7,9 +7,22 @@ simulation does not race afterwards to pay back an old debt.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
+
+FREE_PERIODS = 10  # control periods per compiled call when free running (real_time_factor 0)
+
+
+def free_periods(values: dict[str, Any], node_time: float) -> int:
+    """Periods of the next free-running call from ``node_time`` (s): ``FREE_PERIODS``, fewer
+    to end at the node parameter ``duration`` (0: none)."""
+    if values['duration'] <= 0.0:
+        return FREE_PERIODS
+    left = (values['duration'] - node_time) * values['publish_rate']
+    return max(1, min(FREE_PERIODS, math.ceil(left - 1e-6)))
 
 
 @dataclass

@@ -4,7 +4,9 @@ One thread runs :meth:`SteppingLoop.run`. It advances a :class:`~drillstring_ros
 Periods` (the stream of ``drillstring simulate``: one sample per control period, the lateral
 profile by the same schedule), hands each sample to ``publish`` and the recorders, and waits as
 the real-time factor asks; ``intake`` takes the commands received at the start of each period
-(free running: of every ``FREE_PERIODS`` periods, computed in one compiled call).
+(free running: of every ``pacing.FREE_PERIODS`` periods, computed in one compiled call, whose
+samples the ``emitter`` thread publishes and records while the next call runs: the compiled
+call releases the GIL).
 Other threads (the ROS callbacks) only call the small methods ``request_reset``, ``pause``,
 ``update``, ``record`` and ``snapshot``, which exchange values under a lock and never wait for
 the model. Wall time comes from ``clock`` and waits go through ``wait`` (a fake clock in tests).
@@ -14,7 +16,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
-import math
+import functools
 import threading
 import time
 import traceback
@@ -27,14 +29,14 @@ from drillstring_ros.dynamics.simulator import Simulator, SolverError
 from drillstring_ros.dynamics.summary import RunSummary
 from drillstring_ros.recorders.sinks import OpenSink
 from drillstring_ros.ros.accounting import Logger, RunStats, Snapshot, Throttle
-from drillstring_ros.ros.pacing import Pacer
+from drillstring_ros.ros.emitter import Emitter
+from drillstring_ros.ros.pacing import Pacer, free_periods
 from drillstring_ros.ros.priority import ThreadPriority
 from drillstring_ros.ros.requests import ResetRequest, StepRequest, reset_simulator
 from drillstring_ros.ros.testbed import Testbed
-from drillstring_ros.stream import Command, Event, Header, Sample, command_accepted, play
+from drillstring_ros.stream import Event, Sample, play
 
 PAUSE_POLL = 0.1  # s of wall time between looks at the pause flag while paused
-FREE_PERIODS = 10  # control periods per compiled call when free running (real_time_factor 0)
 EXIT_OK, EXIT_SOLVER = 0, 1
 
 
@@ -68,6 +70,7 @@ class SteppingLoop:
         self.throttle = Throttle(clock)
         self.summary = RunSummary()
         self.priority = ThreadPriority(log)
+        self.emitter = Emitter('drillstring_sim_publish')
         self.exit_code = EXIT_OK
         self._publish = publish
         self._intake = intake
@@ -84,26 +87,6 @@ class SteppingLoop:
         self.testbed = Testbed(self)  # WOB commands and metrics
 
     # -- called from other threads ----------------------------------------------------------
-
-    def command(self, speed: float, header: Header | None = None) -> None:
-        """A top-drive setpoint (rad/s): accepted when finite and within [0, max_top_speed];
-        recorded with the sender's ``header``."""
-        limit = self.config.operation.max_top_speed
-        ok = command_accepted(speed, limit)
-        with self._lock:
-            if ok:
-                self._setpoint = speed
-                self._stats.accepted += 1
-            else:
-                self._stats.rejected += 1
-            stamp = self._stats.node_time
-        if self.sinks:
-            self._events.append(Command(stamp, speed, ok, header))
-        if not ok and self.throttle.ready('command'):
-            self.log.warning(
-                f'top_drive/speed_cmd {speed!r} rad/s rejected: the setpoint must be finite and '
-                f'within [0, {limit}] rad/s ({self._stats.rejected} rejected so far)'
-            )
 
     def request_reset(self) -> ResetRequest:
         """Queue a reset; its ``done`` is set once the stepping thread has applied it."""
@@ -192,7 +175,10 @@ class SteppingLoop:
     def run(self) -> None:
         """The loop, until ``stop`` is set, ``duration`` is reached or the solver fails."""
         try:
-            self._loop()
+            try:
+                self._loop()
+            finally:
+                self.emitter.settle()
         except SolverError as exc:
             self.fail(f'solver error at t = {self._stats.node_time:.6f} s: {exc}')
         except Exception as exc:  # a bug: keep the traceback in the log
@@ -226,7 +212,7 @@ class SteppingLoop:
         while self._held() and not self.stop.is_set():  # a paused start publishes nothing
             self._intake()
             self.wait(PAUSE_POLL)
-        self._emit(*stream.current(), offset)
+        self._emit([stream.current()], offset)
         paced: float | None = None  # the real-time factor of the pacer's anchor, None: none
         warm = False  # the first period (JIT compilation, caches) is not paced
         behind = False  # the schedule was re-anchored since `paced` was set: the model is slower
@@ -239,8 +225,12 @@ class SteppingLoop:
                 paused = self._paused
                 step = self._steps if paused else None
             rtf = values['real_time_factor']
-            self.priority.want(values['thread_priority'] if rtf > 0.0 and not behind else 0)
             key = (values['publish_rate'], values['lateral_rate'])
+            free = rtf == 0.0 and request is None and not paused and key == stream_key
+            if not free:  # the samples of the last free-running call are out (module docstring)
+                self.emitter.settle()
+                self._drain()
+            self.priority.want(values['thread_priority'] if rtf > 0.0 and not behind else 0)
             if request is not None:
                 before, began = self._stats.node_time, self.clock()
                 try:
@@ -249,14 +239,14 @@ class SteppingLoop:
                     request.done.set()
                 offset = before + 1.0 / values['publish_rate'] - sample.time
                 stream_key, stream = key, self._stream(values)
-                self._emit(*stream.current(), offset)
+                self._emit([stream.current()], offset)
                 # the reset state is due one period after `before` on the running schedule, so
                 # the time the reset took is caught up; a new schedule after a long rebuild
                 if paced != rtf or self.clock() - began > pacer.max_lag:
                     pacer.anchor(before, rtf)
                     paced, behind = rtf, False
                 behind |= self._pace(pacer, offset + sample.time)
-            self._drain()
+                self._drain()
             if paused and step is None:
                 self.wait(PAUSE_POLL)
                 paced = None  # resumed at the asked pace, without catching up on the pause
@@ -268,7 +258,7 @@ class SteppingLoop:
             if paced != rtf:
                 pacer.anchor(self._stats.node_time, rtf)
                 paced, behind = rtf, False
-            most = 1 if rtf > 0.0 or step is not None else self._free_periods(values)
+            most = free_periods(values, offset + self.sim.time) if free else 1
             wall0, cpu0 = self.clock(), self.cpu_clock()
             try:
                 samples, error = stream.advance(most)
@@ -279,8 +269,11 @@ class SteppingLoop:
                     self.log.warning(f'setpoint refused by the simulator: {exc}')
                 continue
             cost, step_cpu = self.clock() - wall0, self.cpu_clock() - cpu0
-            for sample, lateral in samples:
-                self._emit(sample, lateral, offset)
+            if free:
+                self.emitter.hand(functools.partial(self._output, samples, offset))
+                self._count(samples, offset)
+            else:
+                self._emit(samples, offset)
             with self._lock:
                 for sample, _ in samples:
                     self._stats.account(cost / len(samples), sample.iterations)
@@ -307,14 +300,7 @@ class SteppingLoop:
                 s.run_wall += self.clock() - wall0
                 s.run_cpu += self.cpu_clock() - cpu0
                 s.run_step_cpu += step_cpu
-
-    def _free_periods(self, values: dict[str, Any]) -> int:
-        """Periods of the next free-running call: ``FREE_PERIODS``, fewer to end at the
-        duration."""
-        if values['duration'] <= 0.0:
-            return FREE_PERIODS
-        left = (values['duration'] - self._stats.node_time) * values['publish_rate']
-        return max(1, min(FREE_PERIODS, math.ceil(left - 1e-6)))
+                s.publish_cpu = self.emitter.cpu
 
     def _held(self) -> bool:
         with self._lock:
@@ -359,19 +345,31 @@ class SteppingLoop:
         self.log.info(request.message)
         return sample
 
-    def _emit(self, sample: Sample, lateral: bool, offset: float) -> None:
-        """Publish and record one sample at node time ``offset + sample.time``."""
-        t = offset + sample.time
-        shifted = sample if t == sample.time else dataclasses.replace(sample, time=t)
-        self._publish(shifted, lateral)
-        for opened in self.sinks:
-            opened.sink.write(shifted, lateral)
-        self.summary.add(shifted)
-        self.testbed.after_sample(shifted)
+    def _emit(self, samples: list[tuple[Sample, bool]], offset: float) -> None:
+        """Publish, record and count samples (node time ``offset`` + their time)."""
+        self._output(samples, offset)
+        self._count(samples, offset)
+
+    def _output(self, samples: list[tuple[Sample, bool]], offset: float) -> None:
+        """Publish and record samples, then the events queued (the emitter's job in free
+        running, while the stepping thread counts them)."""
+        for sample, lateral in samples:
+            t = offset + sample.time
+            shifted = sample if t == sample.time else dataclasses.replace(sample, time=t)
+            self._publish(shifted, lateral)
+            for opened in self.sinks:
+                opened.sink.write(shifted, lateral)
+            self.summary.add(shifted)
+            self.testbed.after_sample(shifted)
+        self._drain()
+
+    def _count(self, samples: list[tuple[Sample, bool]], offset: float) -> None:
+        """The node time and the stall counts of samples computed (the stepping thread)."""
         with self._lock:
-            self._stats.node_time = t
-            self._stats.bit_stalled = sample.stalled
-            self._stats.stalled_samples += sample.stalled
+            for sample, _ in samples:
+                self._stats.node_time = offset + sample.time
+                self._stats.bit_stalled = sample.stalled
+                self._stats.stalled_samples += sample.stalled
 
     def _drain(self) -> None:
         """Feed the queued events to the recorders and report a recorder that stopped."""
@@ -393,6 +391,7 @@ class SteppingLoop:
         for pending in (request, step):
             if pending is not None:
                 pending.done.set()
+        self.emitter.close()
         self._drain()
         for opened in self.sinks:
             opened.sink.close()

@@ -1,9 +1,11 @@
-"""The controls testbed in the node's stepping loop, without ROS: WOB commands and metrics.
+"""The controls testbed in the node's stepping loop, without ROS: commands and metrics.
 
-WOB setpoints received by the callbacks (``wob_command``) are queued with the node time of
-their arrival; before the next control period the stepping thread hands them, in order, to
-``Simulator.set_wob_setpoint`` (``before_period``), which accepts or refuses them: counted,
-recorded as received and, when refused, warned about (throttled). Every published sample
+Top-drive speed setpoints (``speed_command``) are checked at arrival and taken by the stepping
+thread before the next control period. WOB setpoints received by the callbacks
+(``wob_command``) are queued with the node time of their arrival; before the next control
+period the stepping thread hands them, in order, to ``Simulator.set_wob_setpoint``
+(``before_period``), which accepts or refuses them: counted, recorded as received and, when
+refused, warned about (throttled). Every published sample
 feeds a sliding window of stick-slip metrics (``after_sample``), reported every
 ``METRICS_PERIOD`` s of simulated time after the first sample of a stream (``restart``: at the
 start, after a reset and a change of rate).
@@ -17,7 +19,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from drillstring_ros.dynamics.metrics import PeriodicMetrics, StickSlipMetrics
-from drillstring_ros.stream import Header, Metrics, Sample, WobCommand
+from drillstring_ros.stream import Command, Header, Metrics, Sample, WobCommand, command_accepted
 
 if TYPE_CHECKING:
     from drillstring_ros.ros.stepping import SteppingLoop
@@ -37,6 +39,26 @@ class Testbed:
         self.publish_metrics = publish_metrics
         self._wobs: collections.deque[tuple[float, float, Header | None]] = collections.deque()
         self._metrics: PeriodicMetrics | None = None
+
+    def speed_command(self, speed: float, header: Header | None = None) -> None:
+        """A top-drive setpoint (rad/s): accepted when finite and within [0, max_top_speed];
+        recorded with the sender's ``header``."""
+        loop = self.loop
+        limit = loop.config.operation.max_top_speed
+        ok = command_accepted(speed, limit)
+        with loop._lock:
+            if ok:
+                loop._setpoint = speed
+                loop._stats.accepted += 1
+            else:
+                loop._stats.rejected += 1
+            stamp, rejected = loop._stats.node_time, loop._stats.rejected
+        loop.record(Command(stamp, speed, ok, header))
+        if not ok and loop.throttle.ready('command'):
+            loop.log.warning(
+                f'top_drive/speed_cmd {speed!r} rad/s rejected: the setpoint must be finite and '
+                f'within [0, {limit}] rad/s ({rejected} rejected so far)'
+            )
 
     def wob_command(self, wob: float, header: Header | None = None) -> None:
         """A WOB setpoint (N), applied by the stepping thread before the next control period;

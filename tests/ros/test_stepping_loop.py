@@ -23,7 +23,8 @@ from drillstring_ros.dynamics.evolve import evolve
 from drillstring_ros.dynamics.metrics import SlidingMetrics
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.ros.accounting import WARN_PERIOD
-from drillstring_ros.ros.stepping import FREE_PERIODS, SteppingLoop
+from drillstring_ros.ros.pacing import FREE_PERIODS
+from drillstring_ros.ros.stepping import SteppingLoop
 from drillstring_ros.settings import SPECS, config_defaults
 
 CONFIG = load_config()
@@ -153,7 +154,7 @@ def test_free_running_computes_the_same_stream_in_calls_of_several_periods(durat
     def intake() -> None:
         seen.append(run.loop.snapshot().stats.node_time)
         if len(seen) == 3:
-            run.loop.command(9.0)
+            run.loop.testbed.speed_command(9.0)
 
     run = Run(real_time_factor=0.0, duration=duration, intake=intake)
     run.run()
@@ -296,9 +297,9 @@ def test_commands_apply_at_the_next_period_and_rejections_are_counted_and_thrott
     limit = CONFIG.operation.max_top_speed
 
     def commands() -> None:
-        run.loop.command(8.0)
+        run.loop.testbed.speed_command(8.0)
         for bad in (math.nan, math.inf, -1.0, limit + 1.0):
-            run.loop.command(bad)
+            run.loop.testbed.speed_command(bad)
 
     for k in range(1100):
         run.time.at(0.5 + 0.01 * k, commands)
@@ -322,7 +323,7 @@ def test_the_intake_runs_before_every_period_and_its_commands_apply_in_that_peri
     def intake() -> None:
         seen.append(run.loop.snapshot().stats.node_time)
         if len(seen) == 50:
-            run.loop.command(9.0)
+            run.loop.testbed.speed_command(9.0)
 
     run = Run(duration=1.0, intake=intake)
     run.run()

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-FREE_PERIODS = 10  # control periods per compiled call when free running (real_time_factor 0)
+FREE_PERIODS = 25  # control periods per compiled call when free running (real_time_factor 0)
 
 
 def free_periods(values: dict[str, Any], node_time: float) -> int:

@@ -246,7 +246,6 @@ class SteppingLoop:
                     pacer.anchor(before, rtf)
                     paced, behind = rtf, False
                 behind |= self._pace(pacer, offset + sample.time)
-                self._drain()
             if paused and step is None:
                 self.wait(PAUSE_POLL)
                 paced = None  # resumed at the asked pace, without catching up on the pause

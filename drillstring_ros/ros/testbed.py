@@ -5,10 +5,9 @@ thread before the next control period. WOB setpoints received by the callbacks
 (``wob_command``) are queued with the node time of their arrival; before the next control
 period the stepping thread hands them, in order, to ``Simulator.set_wob_setpoint``
 (``before_period``), which accepts or refuses them: counted, recorded as received and, when
-refused, warned about (throttled). Every published sample
-feeds a sliding window of stick-slip metrics (``after_sample``), reported every
-``METRICS_PERIOD`` s of simulated time after the first sample of a stream (``restart``: at the
-start, after a reset and a change of rate).
+refused, warned about (throttled). Every published sample feeds a sliding window of stick-slip
+metrics (``after_sample``), reported every ``METRICS_PERIOD`` s of simulated time after the
+first sample of a stream (``restart``: at the start, after a reset and a change of rate).
 """
 
 from __future__ import annotations

@@ -202,14 +202,36 @@ class Diagnostics:
 Event = Published | Command | WobCommand | Metrics | Diagnostics
 
 
+RUN = 256  # consecutive samples handed to a sink's write_many at most
+
+
+def write_samples(sink: Sink, items: list[tuple[Sample, bool]]) -> None:
+    """Published samples (with their lateral flags) to ``sink`` in order: in one call of its
+    ``write_many`` when it has one (a recorder that encodes many at once), else one
+    ``write`` each."""
+    many = getattr(sink, 'write_many', None)
+    if many is not None:
+        many(items)
+        return
+    for sample, lateral in items:
+        sink.write(sample, lateral)
+
+
 def play(sinks: list, events: Iterable[Event]) -> int:
-    """Feed every event to every (started) sink, in order; returns the number of samples."""
+    """Feed every event to every (started) sink, in order (consecutive samples, up to ``RUN``
+    of them, by :func:`write_samples`); returns the number of samples."""
     samples = 0
+    run: list[tuple[Sample, bool]] = []
     for event in events:
+        if isinstance(event, Published):
+            run.append((event.sample, event.lateral))
+            samples += 1
+            if len(run) < RUN:
+                continue
         for sink in sinks:
-            if isinstance(event, Published):
-                sink.write(event.sample, event.lateral)
-            elif isinstance(event, Command):
+            if run:
+                write_samples(sink, run)
+            if isinstance(event, Command):
                 extra = () if event.header is None else (event.header,)
                 sink.command(event.stamp, event.speed, event.accepted, *extra)
             elif isinstance(event, WobCommand):
@@ -217,7 +239,10 @@ def play(sinks: list, events: Iterable[Event]) -> int:
                 sink.wob_command(event.stamp, event.wob, event.accepted, *extra)
             elif isinstance(event, Metrics):
                 sink.metrics(event.stamp, event.values)
-            else:
+            elif isinstance(event, Diagnostics):
                 sink.diagnostics(event.stamp, event.values)
-        samples += isinstance(event, Published)
+        run = []
+    for sink in sinks:
+        if run:
+            write_samples(sink, run)
     return samples

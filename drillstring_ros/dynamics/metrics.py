@@ -91,6 +91,19 @@ class SlidingMetrics:
         self._next = (self._next + 1) % self.capacity
         self._n = min(self._n + 1, self.capacity)
 
+    def add_many(self, samples: list[Sample]) -> None:
+        """Account for samples in order, as ``add`` for each (with one array write)."""
+        kept = samples[-self.capacity :]
+        rows = np.array(
+            [(s.bit_speed, s.top_speed, s.rop, s.wob, s.top_torque, s.time) for s in kept]
+        ).reshape(len(kept), 6)
+        skipped = len(samples) - len(kept)
+        where = (self._next + skipped + np.arange(len(kept))) % self.capacity
+        self._buf[where] = rows[:, :5]
+        self._times[where] = rows[:, 5]
+        self._next = (self._next + len(samples)) % self.capacity
+        self._n = min(self._n + len(samples), self.capacity)
+
     def result(self) -> StickSlipMetrics:
         """The figures over the samples in the window (NaN when empty)."""
         if self._n == 0:
@@ -125,8 +138,20 @@ class PeriodicMetrics:
 
     def add(self, s: Sample) -> StickSlipMetrics | None:
         """Account for one sample; the figures when a report is due, else None."""
-        self.sliding.add(s)
-        self._count += 1
-        if self._count == 0 or self._count % self.every:
-            return None
-        return self.sliding.result()
+        reports = self.add_many([s])
+        return reports[0] if reports else None
+
+    def add_many(self, samples: list[Sample]) -> list[StickSlipMetrics]:
+        """Account for samples in order; the figures of each report that fell due."""
+        reports = []
+        start = 0
+        while start < len(samples):
+            # samples up to the next report: the first is counted 0, the next due ones every
+            due = self.every + 1 if self._count < 0 else self.every - self._count % self.every
+            part = samples[start : start + due]
+            self.sliding.add_many(part)
+            self._count += len(part)
+            start += len(part)
+            if len(part) == due:
+                reports.append(self.sliding.result())
+        return reports

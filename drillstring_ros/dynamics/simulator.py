@@ -395,5 +395,6 @@ def _profile(yz: np.ndarray, on: bool) -> tuple:
     """(lateral_y, lateral_z, radial) from ``yz`` (periods.lateral_profile), empty if not on."""
     if not on:
         return _NO_PROFILE, _NO_PROFILE, _NO_PROFILE
-    y, z = np.split(yz.copy(), 2)
+    half = yz.size // 2
+    y, z = yz[:half].copy(), yz[half:].copy()
     return y, z, np.hypot(y, z)

@@ -26,6 +26,7 @@ lateral scale exaggerated by ``exaggeration``), ``events/{contact,commands}`` an
 
 from __future__ import annotations
 
+import operator
 import re
 import socket
 import subprocess
@@ -126,8 +127,7 @@ class RerunSink(GuardedSink):
         self._rr = None
         self._rec = None
         self._viewer: subprocess.Popen | None = None
-        self._times: list[int] = []  # sim_time of buffered samples, ns
-        self._values: dict[str, list[float]] = {k: [] for k in SERIES}
+        self._rows: list[tuple[float, ...]] = []  # buffered samples: time (s), then SERIES
         self._lat_times: list[int] = []  # sim_time of buffered lateral samples, ns
         self._lat_values: dict[str, list[float]] = {k: [] for k in LATERAL_SERIES}
         self._metrics: list[tuple[int, dict[str, float]]] = []  # (sim_time ns, values)
@@ -182,11 +182,18 @@ class RerunSink(GuardedSink):
     @guarded
     def write(self, sample: Sample, lateral: bool) -> None:
         """Buffer the scalars of one sample; log the lateral state when ``lateral``."""
-        self._times.append(round(float(sample.time) * 1e9))
-        for entity, (attr, _, _) in SERIES.items():
-            self._values[entity].append(float(getattr(sample, attr)))
-        if lateral:
-            self._log_lateral(sample)
+        self._write([(sample, lateral)])
+
+    @guarded
+    def write_many(self, items: list[tuple[Sample, bool]]) -> None:
+        """As one ``write`` per sample (and its lateral flag), in order."""
+        self._write(items)
+
+    def _write(self, items: list[tuple[Sample, bool]]) -> None:
+        self._rows.extend(_ROW(sample) for sample, _ in items)
+        for sample, lateral in items:
+            if lateral:
+                self._log_lateral(sample)
 
     @guarded
     def command(
@@ -264,8 +271,7 @@ class RerunSink(GuardedSink):
         self._log('scene/borehole', borehole_lines(rr, info, self.exaggeration), static=True)
 
     def _log_lateral(self, sample: Sample) -> None:
-        rr, rec = self._rr, self._rec
-        rec.set_time(TIMELINE, duration=sim_duration(sample.time))
+        rr = self._rr
         f = self.exaggeration
         points = np.column_stack([f * sample.lateral_y, f * sample.lateral_z, -self._x])
         contact = np.asarray(sample.contact, dtype=bool)
@@ -277,22 +283,27 @@ class RerunSink(GuardedSink):
         self._strings.append(points)
         self._touching.append(points[contact])
         if self._contact is None or not np.array_equal(contact, self._contact):
+            self._rec.set_time(TIMELINE, duration=sim_duration(sample.time))
             self._log('events/contact', rr.TextLog(contact_text(self._x, contact), level='INFO'))
         self._contact = contact
 
     def _send(self) -> None:
         """Send the buffered scalars and 3D scene as columns."""
         rr = self._rr
-        for stamps, series in ((self._times, self._values), (self._lat_times, self._lat_values)):
-            if not stamps:
-                continue
-            times = rr.TimeColumn(TIMELINE, duration=np.asarray(stamps, dtype='timedelta64[ns]'))
-            for entity, values in series.items():
+        if self._rows:
+            rows = np.array(self._rows, dtype=float)
+            times = rr.TimeColumn(TIMELINE, duration=duration_ns(rows[:, 0]))
+            for entity, values in zip(SERIES, rows[:, 1:].T, strict=True):
+                self._send_columns(entity, times, len(values), rr.Scalars.columns(scalars=values))
+            self._rows.clear()
+        if self._lat_times:
+            stamps = np.asarray(self._lat_times, dtype='timedelta64[ns]')
+            times = rr.TimeColumn(TIMELINE, duration=stamps)
+            for entity, values in self._lat_values.items():
                 self._send_columns(entity, times, len(values), rr.Scalars.columns(scalars=values))
                 values.clear()
-            if series is self._lat_values:
-                self._send_scene(times)
-            stamps.clear()
+            self._send_scene(times)
+            self._lat_times.clear()
         for key in dict.fromkeys(k for _, values in self._metrics for k in values):
             rows = [(t, float(values[key])) for t, values in self._metrics if key in values]
             stamps = np.array([t for t, _ in rows], dtype='timedelta64[ns]')
@@ -331,8 +342,8 @@ class RerunSink(GuardedSink):
         self.rows[entity] = self.rows.get(entity, 0) + rows
 
     def _tick(self) -> None:
-        if len(self._times) >= self.batch or (
-            self._times and time.monotonic() - self._last_send >= self.flush_interval
+        if len(self._rows) >= self.batch or (
+            self._rows and time.monotonic() - self._last_send >= self.flush_interval
         ):
             self._send()
             if self.mode == 'save':
@@ -353,6 +364,14 @@ class RerunSink(GuardedSink):
 
 
 _UNSAFE = re.compile(r'[^A-Za-z0-9_./-]')  # entity-path characters rerun takes unescaped
+
+
+_ROW = operator.attrgetter('time', *(attr for attr, _, _ in SERIES.values()))
+
+
+def duration_ns(times: np.ndarray) -> np.ndarray:
+    """Simulation times (s) as exact ns durations, rounded as :func:`sim_duration`."""
+    return np.rint(times * 1e9).astype(np.int64).astype('timedelta64[ns]')
 
 
 def sim_duration(t: float) -> np.timedelta64:

@@ -1,9 +1,11 @@
 """A recorder on a thread of its own behind a bounded queue, off the stepping thread.
 
-``write``, ``command`` and ``diagnostics`` add the call to a batch and return; a batch goes
+``write`` (``write_many``: one call per sample), ``command`` and ``diagnostics`` add the call
+to a batch and return; a batch goes
 to the queue when it holds ``batch`` calls or its first call is ``interval`` s (wall) old, and
-the writer thread makes the calls in order. Handing over batches wakes the writer once per
-batch rather than per call, and the recorder's code runs many calls in a row. Nothing is
+the writer thread makes the calls in order (consecutive writes in one ``write_many`` of a
+recorder that has it). Handing over batches wakes the writer once per batch rather than per
+call, and the recorder's code runs many calls in a row. Nothing is
 dropped: when the queue is full the caller waits for room, so a run as fast as possible slows
 down to the pace of its slowest recorder, and at real time a writer that cannot keep up shows
 as ``waits`` (batches that found the queue full) and ``backlog``. At real time (100 Hz) a batch
@@ -13,12 +15,21 @@ most about 0.45 s besides what the recorder itself had not flushed.
 
 from __future__ import annotations
 
+import itertools
+import operator
 import queue
 import threading
 import time
 from collections.abc import Callable
 
-from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample, Sink
+from drillstring_ros.stream import (
+    DiagnosticValues,
+    Header,
+    RunInfo,
+    Sample,
+    Sink,
+    write_samples,
+)
 
 CAPACITY = 8  # queued batches
 BATCH = 32  # calls per batch at most
@@ -67,6 +78,21 @@ class ThreadedSink:
 
     def write(self, sample: Sample, lateral: bool) -> None:
         self._put(self.sink.write, (sample, lateral))
+
+    def write_many(self, items: list[tuple[Sample, bool]]) -> None:
+        """As ``write`` for each (sample, lateral) in order, batched as many calls."""
+        if self._closed or self._thread is None:
+            return
+        write = self.sink.write
+        start = 0
+        while start < len(items):
+            if not self._batch:
+                self._since = time.monotonic()
+            room = self.batch - len(self._batch)
+            self._batch += [(write, item) for item in items[start : start + room]]
+            start += room
+            if len(self._batch) >= self.batch or time.monotonic() - self._since >= self.interval:
+                self._hand_over()
 
     def command(
         self, stamp: float, speed: float, accepted: bool, header: Header | None = None
@@ -119,12 +145,20 @@ class ThreadedSink:
         while (batch := self._queue.get()) is not None:
             if self._failure is not None:
                 continue  # keep draining: the callers never wait on a dead writer
-            for method, args in batch:
-                try:
+            try:
+                self._make(batch)
+            except Exception as exc:  # a recorder that raises is a failed recording
+                self._failure = f'{type(exc).__name__}: {exc}'
+
+    def _make(self, batch: list[tuple[Callable, tuple]]) -> None:
+        """The calls of a batch in order, consecutive writes as one ``write_samples``."""
+        write = self.sink.write
+        for method, calls in itertools.groupby(batch, key=operator.itemgetter(0)):
+            if method == write:
+                write_samples(self.sink, [args for _, args in calls])
+            else:
+                for _, args in calls:
                     method(*args)
-                except Exception as exc:  # a recorder that raises is a failed recording
-                    self._failure = f'{type(exc).__name__}: {exc}'
-                    break
 
 
 def lag_text(sink: Sink) -> str:

@@ -34,7 +34,7 @@ from drillstring_ros.ros.pacing import Pacer, free_periods
 from drillstring_ros.ros.priority import ThreadPriority
 from drillstring_ros.ros.requests import ResetRequest, StepRequest, reset_simulator
 from drillstring_ros.ros.testbed import Testbed
-from drillstring_ros.stream import Event, Sample, play
+from drillstring_ros.stream import Event, Sample, play, write_samples
 
 PAUSE_POLL = 0.1  # s of wall time between looks at the pause flag while paused
 EXIT_OK, EXIT_SOLVER = 0, 1
@@ -352,14 +352,16 @@ class SteppingLoop:
     def _output(self, samples: list[tuple[Sample, bool]], offset: float) -> None:
         """Publish and record samples, then the events queued (the emitter's job in free
         running, while the stepping thread counts them)."""
+        published = []
         for sample, lateral in samples:
             t = offset + sample.time
             shifted = sample if t == sample.time else dataclasses.replace(sample, time=t)
             self._publish(shifted, lateral)
-            for opened in self.sinks:
-                opened.sink.write(shifted, lateral)
             self.summary.add(shifted)
-            self.testbed.after_sample(shifted)
+            published.append((shifted, lateral))
+        for opened in self.sinks:
+            write_samples(opened.sink, published)
+        self.testbed.after_samples([sample for sample, _ in published])
         self._drain()
 
     def _count(self, samples: list[tuple[Sample, bool]], offset: float) -> None:

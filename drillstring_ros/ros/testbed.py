@@ -6,7 +6,7 @@ thread before the next control period. WOB setpoints received by the callbacks
 period the stepping thread hands them, in order, to ``Simulator.set_wob_setpoint``
 (``before_period``), which accepts or refuses them: counted, recorded as received and, when
 refused, warned about (throttled). Every published sample feeds a sliding window of stick-slip
-metrics (``after_sample``), reported every ``METRICS_PERIOD`` s of simulated time after the
+metrics (``after_samples``), reported every ``METRICS_PERIOD`` s of simulated time after the
 first sample of a stream (``restart``: at the start, after a reset and a change of rate).
 """
 
@@ -94,10 +94,10 @@ class Testbed:
         rate = values['publish_rate']
         self._metrics = PeriodicMetrics(self.loop.config, rate, window, METRICS_PERIOD)
 
-    def after_sample(self, sample: Sample) -> None:
-        """Feed a published sample (node time) to the window; publish and record a report."""
-        metrics = self._metrics.add(sample)
-        if metrics is not None:
+    def after_samples(self, samples: list[Sample]) -> None:
+        """Feed published samples (node time) to the window; publish and record the reports
+        that fell due."""
+        for metrics in self._metrics.add_many(samples):
             self.publish_metrics(metrics)
             values = dataclasses.asdict(metrics)
             self.loop.record(Metrics(values.pop('time'), values))

@@ -9,7 +9,12 @@ import pytest
 
 from drillstring_ros.config import load_config, replace
 from drillstring_ros.dynamics.evolve import evolve
-from drillstring_ros.dynamics.metrics import SlidingMetrics, bit_area, default_window
+from drillstring_ros.dynamics.metrics import (
+    PeriodicMetrics,
+    SlidingMetrics,
+    bit_area,
+    default_window,
+)
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.dynamics.summary import RunSummary
 from drillstring_ros.dynamics.torsion import first_frequency, impedance, polar_moment
@@ -128,3 +133,28 @@ def test_window_over_a_whole_run_agrees_with_the_run_summary(cfg):
     assert r.stall_fraction == ref['stall_fraction']
     assert r.mean_rop == pytest.approx(ref['mean_rop'], rel=1e-12)
     assert r.mean_wob == pytest.approx(ref['mean_wob'], rel=1e-12)
+
+
+@pytest.mark.parametrize('size', [1, 7, 25, 64, 300])
+def test_samples_added_together_give_the_reports_of_single_adds(cfg, size):
+    """PeriodicMetrics.add_many in parts of ``size`` samples (a window of 0.5 s = 50 samples,
+    a report every 0.3 s; parts longer than both) reports, bit for bit and at the same
+    samples, what a window fed by SlidingMetrics.add gives every 0.3 s after the first."""
+    rng = np.random.default_rng(3)
+    samples = [
+        sample(k / RATE, *rng.uniform(0.5, 9.0, 2), *rng.uniform(1e-3, 5e-3, 1), 1e5, 6e3)
+        for k in range(1000)
+    ]
+    reference = SlidingMetrics.from_config(cfg, RATE, 0.5)
+    expected = []
+    for k, s in enumerate(samples):
+        reference.add(s)
+        if k and k % 30 == 0:  # every 0.3 s after the first sample
+            expected.append((k, reference.result()))
+    many = PeriodicMetrics(cfg, RATE, 0.5, 0.3)
+    got = []
+    for start in range(0, len(samples), size):
+        reports = many.add_many(samples[start : start + size])
+        got += [(m.time, m) for m in reports]
+    assert [m for _, m in got] == [m for _, m in expected]
+    assert [t for t, _ in got] == [samples[k].time for k, _ in expected]

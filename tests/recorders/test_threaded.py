@@ -85,6 +85,36 @@ def test_every_call_is_made_in_order_on_the_writer_thread():
     assert sink.backlog == 0 and sink.error is None
 
 
+class Grouping(Recording):
+    """A recorder that takes consecutive samples in one call."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.groups: list[int] = []
+
+    def write_many(self, items) -> None:
+        self.groups.append(len(items))
+        for sample, lateral in items:
+            self.write(sample, lateral)
+
+
+def test_consecutive_writes_reach_a_recorder_with_write_many_together():
+    """Fed by write_many (play) or write, in batches of 32 calls: the writer thread hands each
+    run of consecutive writes to write_many, in order, nothing lost."""
+    info = syn.run_info()
+    events = list(syn.stream(info, 5.0))
+    inner = Grouping()
+    sink = ThreadedSink(inner, batch=32, interval=3600.0)
+    sink.start(info)
+    assert play([sink], events) == 500
+    for k in range(1, 40):
+        sink.write(syn.sample_at(5.0 + 0.01 * k, info, syn.TOP_SPEED), False)
+    sink.close()
+    writes = [('write', 5.0 + 0.01 * k, False) for k in range(1, 40)]
+    assert inner.calls == [('start',), *expected_calls(events), *writes, ('close',)]
+    assert sum(inner.groups) == 539 and max(inner.groups) == 32 and len(inner.groups) < 60
+
+
 def test_a_full_queue_holds_the_caller_back_and_loses_nothing():
     info = syn.run_info()
     samples = [syn.sample_at(0.01 * k, info, syn.TOP_SPEED) for k in range(1, 8)]

@@ -1,5 +1,6 @@
 """ros.emitter.Emitter: jobs run one at a time on its own thread, in the order handed; hand waits
-for the job before, settle for the last; a job's exception reaches the stepping thread."""
+while ``depth`` jobs are not done, settle for the last; a job's exception reaches the stepping
+thread."""
 
 from __future__ import annotations
 
@@ -21,20 +22,23 @@ def test_jobs_run_in_order_on_one_thread_and_settle_waits_for_the_last():
     emitter.close()
 
 
-def test_hand_waits_for_the_job_before():
-    emitter = Emitter('test_emitter')
+@pytest.mark.parametrize('depth', [1, 2, 3])
+def test_hand_waits_while_depth_jobs_are_not_done(depth):
+    emitter = Emitter('test_emitter', depth=depth)
     started, release = threading.Event(), threading.Event()
     running: list[int] = []
-    emitter.hand(lambda: (running.append(1), started.set(), release.wait()))
+    emitter.hand(lambda: (running.append(0), started.set(), release.wait()))
     started.wait()
-    second = threading.Thread(target=lambda: emitter.hand(lambda: running.append(2)))
-    second.start()
-    second.join(0.2)  # whatever the speed: it cannot return while the first job runs
-    assert second.is_alive() and running == [1]
+    for k in range(1, depth):  # queued behind the running job: hand returns
+        emitter.hand(lambda k=k: running.append(k))
+    last = threading.Thread(target=lambda: emitter.hand(lambda: running.append(depth)))
+    last.start()
+    last.join(0.2)  # whatever the speed: it cannot return while depth jobs are not done
+    assert last.is_alive() and running == [0]
     release.set()
-    second.join()
+    last.join()
     emitter.settle()
-    assert running == [1, 2]
+    assert running == list(range(depth + 1))
     emitter.close()
 
 
@@ -44,12 +48,20 @@ def test_an_error_of_a_job_is_raised_once_by_the_next_hand_or_settle():
     with pytest.raises(ZeroDivisionError):
         emitter.settle()
     emitter.settle()  # raised once
-    emitter.hand(lambda: 1 / 0)
+    release = threading.Event()
+    emitter.hand(lambda: (release.wait(), 1 / 0))
+    emitter.hand(lambda: [][1])  # queued behind it (depth 2); its error comes second: dropped
+    release.set()
     with pytest.raises(ZeroDivisionError):
-        emitter.hand(lambda: None)
-    done: list[bool] = []
-    emitter.hand(lambda: done.append(True))
+        emitter.settle()
     emitter.close()
+    single = Emitter('test_emitter', depth=1)
+    single.hand(lambda: 1 / 0)
+    with pytest.raises(ZeroDivisionError):
+        single.hand(lambda: None)  # waits for the failed job, raises and hands nothing
+    done: list[bool] = []
+    single.hand(lambda: done.append(True))
+    single.close()
     assert done == [True]
 
 

@@ -142,15 +142,16 @@ def evolve(
     top-drive speed setpoint (rad/s; ValueError from the simulator when out of range).
     ``profiles`` False leaves the lateral profiles of the samples empty (not computed).
     ``ahead`` lets the simulator run up to ``AHEAD_PERIODS`` periods (never past ``until``)
-    ahead of the sample yielded, in one compiled call: the same samples, for a consumer that
-    reads nothing else of the simulator; it needs a finite ``until``, no ``setpoint`` and no
-    ``profiles``. ValueError at the call (not at the first sample) when the control period is
-    not a positive multiple of the simulator's dt, or ``ahead`` is given without them.
+    ahead of the sample yielded, in one compiled call (the lateral profiles computed in it):
+    the same samples, for a consumer that reads nothing else of the simulator; it needs a
+    finite ``until`` and no ``setpoint``. ValueError at the call (not at the first sample) when
+    the control period is not a positive multiple of the simulator's dt, or ``ahead`` is given
+    without them.
     """
     if ahead:
-        if setpoint is not None or profiles or not math.isfinite(until):
-            raise ValueError('ahead needs a finite until, no setpoint and no profiles')
-        return _samples_ahead(Periods(sim, publish_rate, lateral_rate, profiles=False), until)
+        if setpoint is not None or not math.isfinite(until):
+            raise ValueError('ahead needs a finite until and no setpoint')
+        return _samples_ahead(Periods(sim, publish_rate, lateral_rate, profiles=profiles), until)
     control_steps(sim.dt, publish_rate)
     lateral = LateralSchedule(lateral_rate, publish_rate, sim.time)
     return _samples(sim, 1.0 / publish_rate, lateral, until, setpoint, profiles)
@@ -222,14 +223,13 @@ def run_offline(
     transient: float = 0.0,
 ) -> dict:
     """Run ``duration`` s as fast as possible, streaming into ``sinks``; returns the summary.
-    Without sinks the samples carry no lateral profiles (the summary reads none)."""
+    The simulator runs ahead of the sinks (``evolve``'s ``ahead``: the recorders' writer
+    threads work while a compiled call runs); without sinks the samples carry no lateral
+    profiles (the summary reads none)."""
     sinks = list(sinks)
     start_time = sim.time
     until = start_time + duration
-    if sinks:
-        samples = evolve(sim, publish_rate, lateral_rate, until)
-    else:
-        samples = evolve(sim, publish_rate, lateral_rate, until, profiles=False, ahead=True)
+    samples = evolve(sim, publish_rate, lateral_rate, until, profiles=bool(sinks), ahead=True)
     info = run_info(sim, publish_rate, lateral_rate)
     for sink in sinks:
         sink.start(info)

@@ -12,6 +12,7 @@ import pytest
 import drillstring_ros as ds
 from drillstring_ros.config import replace
 from drillstring_ros.dynamics.evolve import LateralSchedule, control_steps, evolve
+from drillstring_ros.stream import Sample
 
 DT = 0.002  # s, the integrator step the schedules below are written for
 
@@ -189,12 +190,41 @@ def test_ahead_gives_the_samples_of_the_period_by_period_loop(config, basis, ove
     assert sim.time == ref.time
 
 
+def test_ahead_with_lateral_profiles_gives_those_of_the_period_by_period_loop(config, basis):
+    """A profile every 10th sample, computed in the compiled call: every field of every
+    sample and the contact flags to the bit, and the profile of every sample that carries one
+    (the others have none: the loop computes one for each)."""
+    runs = []
+    for ahead in (True, False):
+        sim = ds.Simulator(config, basis=basis)
+        runs.append(list(evolve(sim, 100.0, 10.0, until=1.505, ahead=ahead)))
+    (got, want) = runs
+    assert len(got) == len(want) == 151
+    assert [lateral for _, lateral in got] == [lateral for _, lateral in want]
+    assert sum(lateral for _, lateral in got) == 16
+    for (a, lateral), (b, _) in zip(got, want, strict=True):
+        assert _fields(a) == _fields(b)
+        for name in ('lateral_y', 'lateral_z', 'radial'):
+            kept = getattr(b, name).tobytes() if lateral else b''
+            assert getattr(a, name).tobytes() == kept
+
+
 @pytest.mark.parametrize(
     'kwargs',
-    [{'setpoint': lambda: None}, {'profiles': True}, {'until': math.inf}],
-    ids=['setpoint', 'profiles', 'endless'],
+    [{'setpoint': lambda: None}, {'until': math.inf}],
+    ids=['setpoint', 'endless'],
 )
 def test_ahead_without_its_conditions_is_refused_at_the_call(sim, kwargs):
     args = {'until': 1.0, 'profiles': False, **kwargs}
     with pytest.raises(ValueError, match='ahead needs'):
         evolve(sim, 100.0, ahead=True, **args)
+
+
+def test_a_sample_of_the_simulator_has_every_field_and_is_frozen(sim):
+    """Samples are built from record rows without Sample's __init__: every field, the same
+    sample as the dataclass would make, still frozen."""
+    (sample, _), *_ = evolve(sim, 100.0, until=0.02, ahead=True)
+    assert set(vars(sample)) == {f.name for f in dataclasses.fields(Sample)}
+    assert Sample(**vars(sample)) == sample
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        sample.time = 1.0

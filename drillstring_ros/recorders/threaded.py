@@ -1,17 +1,15 @@
 """A recorder on a thread of its own behind a bounded queue, off the stepping thread.
 
 ``write`` (``write_many``: one call per sample), ``command`` and ``diagnostics`` add the call
-to a batch and return; a batch goes
-to the queue when it holds ``batch`` calls or its first call is ``interval`` s (wall) old, and
-the writer thread makes the calls in order (consecutive writes in one ``write_many`` of a
-recorder that has it). Handing over batches wakes the writer once per batch rather than per
-call, and the recorder's code runs many calls in a row. Nothing is
-dropped: when the queue is full the caller waits for room, so a run as fast as possible slows
-down to the pace of its slowest recorder, and at real time a writer that cannot keep up shows
-as ``waits`` (batches that found the queue full) and ``backlog``. At real time (100 Hz) a batch
-holds 0.05 s of the stream and the queue ``capacity`` batches, so a killed process loses at
-most about 0.45 s besides what the recorder itself had not flushed.
-"""
+to a batch and return; a batch goes to the queue when it holds ``batch`` calls or its first
+call is ``interval`` s (wall) old, and the writer thread makes the calls in order (consecutive
+writes in one ``write_many`` of a recorder that has it). Handing over batches wakes the writer
+once per batch rather than per call, and the recorder's code runs many calls in a row. Nothing
+is dropped: when the queue is full the caller waits for room, so a run as fast as possible
+slows down to the pace of its slowest recorder, and at real time a writer that cannot keep up
+shows as ``waits`` (batches that found the queue full) and ``backlog``. At real time (100 Hz)
+a batch holds 0.05 s of the stream and the queue ``capacity`` batches, so a killed process
+loses at most about 0.45 s besides what the recorder itself had not flushed."""
 
 from __future__ import annotations
 

@@ -79,18 +79,8 @@ class ThreadedSink:
 
     def write_many(self, items: list[tuple[Sample, bool]]) -> None:
         """As ``write`` for each (sample, lateral) in order, batched as many calls."""
-        if self._closed or self._thread is None:
-            return
         write = self.sink.write
-        start = 0
-        while start < len(items):
-            if not self._batch:
-                self._since = time.monotonic()
-            room = self.batch - len(self._batch)
-            self._batch += [(write, item) for item in items[start : start + room]]
-            start += room
-            if len(self._batch) >= self.batch or time.monotonic() - self._since >= self.interval:
-                self._hand_over()
+        self._add([(write, item) for item in items])
 
     def command(
         self, stamp: float, speed: float, accepted: bool, header: Header | None = None
@@ -121,14 +111,23 @@ class ThreadedSink:
         self.sink.close()
 
     def _put(self, method: Callable, args: tuple) -> None:
+        self._add([(method, args)])
+
+    def _add(self, calls: list[tuple[Callable, tuple]]) -> None:
+        """Calls to the batch in progress, which goes over each time it holds ``batch`` calls
+        or its first call is ``interval`` s old."""
         if self._closed or self._thread is None:
             return
-        now = time.monotonic()
-        if not self._batch:
-            self._since = now
-        self._batch.append((method, args))
-        if len(self._batch) >= self.batch or now - self._since >= self.interval:
-            self._hand_over()
+        start = 0
+        while start < len(calls):
+            now = time.monotonic()
+            if not self._batch:
+                self._since = now
+            room = self.batch - len(self._batch)
+            self._batch += calls[start : start + room]
+            start += room
+            if len(self._batch) >= self.batch or now - self._since >= self.interval:
+                self._hand_over()
 
     def _hand_over(self) -> None:
         """The batch in progress to the queue (waits while the queue is full)."""

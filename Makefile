@@ -107,8 +107,8 @@ $(STAMP_PKG): $(STAMP_MSGS) $(PKG_SOURCES)
 	@test -x '$(VENV)/lib/drillstring_ros/sim' \
 		|| { echo 'make setup: error: $(VENV)/lib/drillstring_ros/sim was not installed' >&2; exit 1; }
 	@echo '== drillstring_ros: compiling the numba kernels once (cached in the install)'
-	@cd /tmp && '$(VPY)' -c 'import drillstring_ros as ds; from drillstring_ros.dynamics.kernels \
-		import compile_kernels; from drillstring_ros.dynamics.batch import Batch; \
+	@cd /tmp && '$(VPY)' -c 'import drillstring_ros as ds; from drillstring_ros.dynamics.kernel_cache \
+		import compile_kernels; from drillstring_ros.dynamics.batch.rows import Batch; \
 		compile_kernels(ds.load_config()); Batch([ds.Simulator(ds.load_config())]).advance(1)'
 	@touch '$@'
 

@@ -16,15 +16,24 @@ setup(
     python_requires='>=3.10',
     packages=find_packages(include=[PACKAGE, f'{PACKAGE}.*']),
     package_data={
-        PACKAGE: ['defaults.yaml', 'params/*.yaml', 'ros/*.xml', 'dynamics/*.c', 'dynamics/*.h']
+        PACKAGE: [
+            'defaults.yaml',
+            'params/*.yaml',
+            'runtime/*.xml',
+            'dynamics/forces/*.c',
+            'dynamics/forces/*.h',
+        ]
     },
-    # The C loops of the step (a plain shared library, loaded by dynamics/native.py; no Python
-    # header): need a C compiler, as drillstring_msgs.
+    # The C loops of the step (a plain shared library, loaded by dynamics/forces/native.py; no
+    # Python header): need a C compiler, as drillstring_msgs.
     ext_modules=[
         Extension(
-            f'{PACKAGE}.dynamics._native',
-            [f'{PACKAGE}/dynamics/element_kernel.c', f'{PACKAGE}/dynamics/rows_product.c'],
-            depends=[f'{PACKAGE}/dynamics/native.h'],
+            f'{PACKAGE}.dynamics.forces._native',
+            [
+                f'{PACKAGE}/dynamics/forces/element_kernel.c',
+                f'{PACKAGE}/dynamics/forces/rows_product.c',
+            ],
+            depends=[f'{PACKAGE}/dynamics/forces/native.h'],
             extra_compile_args=['-O3', '-Wno-psabi'],
             libraries=['m'],
         )

@@ -16,17 +16,17 @@ from threadpoolctl import threadpool_limits
 
 import drillstring_ros as ds
 from drillstring_ros.config import replace
-from drillstring_ros.dynamics.batch import Batch
-from drillstring_ros.dynamics.bitrock import solve_on_bottom
-from drillstring_ros.dynamics.element_forces import nodal_forces
-from drillstring_ros.dynamics.projection import (
+from drillstring_ros.dynamics.batch.rows import Batch
+from drillstring_ros.dynamics.bit.law import solve_on_bottom
+from drillstring_ros.dynamics.forces.element import nodal_forces
+from drillstring_ros.dynamics.forces.projection import (
     block_rows_into,
     nodal_fields,
     nodal_forces_rows_into,
     nodal_rows_into,
     scratch,
 )
-from drillstring_ros.dynamics.step_parts import REPROJECT_STEPS
+from drillstring_ros.dynamics.step.stages import REPROJECT_STEPS
 
 REPEAT = 5000  # calls per timed compiled loop
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import time
 
+from drillstring_ros.analysis.metrics import SlidingMetrics
 from drillstring_ros.config import load_config
-from drillstring_ros.dynamics.metrics import SlidingMetrics
 from drillstring_ros.dynamics.simulator import Simulator
 
 PUBLISH_RATE = 100.0  # Hz

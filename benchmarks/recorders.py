@@ -20,8 +20,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tests'))
 
 import synthetic as syn  # noqa: E402
 
-from drillstring_ros.recorders.mcap_sink import McapSink  # noqa: E402
-from drillstring_ros.recorders.rerun_sink import RerunSink  # noqa: E402
+from drillstring_ros.recorders.mcap.sink import McapSink  # noqa: E402
+from drillstring_ros.recorders.rerun.sink import RerunSink  # noqa: E402
 from drillstring_ros.stream import play  # noqa: E402
 
 PUBLISH_RATE = 100.0

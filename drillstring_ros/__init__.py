@@ -5,11 +5,10 @@ is pure numpy/scipy and imports neither rclpy, rerun nor mcap.
 """
 
 from drillstring_ros.config import Config, ConfigError, load_config
-from drillstring_ros.dynamics.germ import sample_germ
+from drillstring_ros.dynamics.bit.germ import sample_germ
 from drillstring_ros.model.assembly import build_model
 from drillstring_ros.model.modal import modal_analysis
-
-__version__ = '0.1.0'
+from drillstring_ros.version import __version__
 
 __all__ = [
     'Config',

@@ -6,8 +6,8 @@ import argparse
 import importlib
 import sys
 
-from drillstring_ros import __version__
 from drillstring_ros.config import ConfigError
+from drillstring_ros.version import __version__
 
 # Subcommand name -> module in drillstring_ros.commands with add_arguments(parser) and run(args).
 COMMANDS = {

@@ -31,8 +31,8 @@ import numpy as np
 import yaml
 
 from drillstring_ros import load_config
-from drillstring_ros.dynamics.bitrock import BitLaw, forward_rop
-from drillstring_ros.recorders.mcap_source import McapSource
+from drillstring_ros.dynamics.bit.law import BitLaw, forward_rop
+from drillstring_ros.recorders.mcap.source import McapSource
 from drillstring_ros.stream import Command, Metrics, Published, WobCommand
 from drillstring_ros.studies.controls import (
     format_figures,

@@ -15,7 +15,7 @@ transport's and the monitor's own delays). The node's CPU time comes
 from /proc, and so does the time its threads were runnable but given no CPU by the kernel (OS
 scheduling, not the node: at a load average far above the cores it dominates). Each run prints
 one line, with the load average of the machine. The node runs unpinned (no CPU affinity). The
-monitor, like the node, takes no Fast DDS shared memory (``drillstring_ros/ros/transport.py``):
+monitor, like the node, takes no Fast DDS shared memory (``drillstring_ros/runtime/transport.py``):
 opening a client's shared-memory port can stop its receiving for 333 ms, a gap that would be
 counted as the node's. ``--node 'env DRILLSTRING_SIM_SHM=1 .venv/bin/drillstring-sim'`` runs the
 node with shared memory, for a control.
@@ -172,7 +172,7 @@ def monitor(duration: float) -> dict:
     import rclpy
     from drillstring_msgs.msg import BitState
 
-    from drillstring_ros.ros.transport import udp_only
+    from drillstring_ros.runtime.transport import udp_only
 
     udp_only(os.environ)  # as the node: no shared-memory port to open, no 333 ms stall of its own
     node = ros_node('load_monitor')

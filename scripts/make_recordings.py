@@ -20,12 +20,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from drillstring_ros import load_config  # noqa: E402
+from drillstring_ros.analysis.summary import format_summary  # noqa: E402
 from drillstring_ros.dynamics.evolve import run_offline  # noqa: E402
 from drillstring_ros.dynamics.simulator import Simulator  # noqa: E402
-from drillstring_ros.dynamics.summary import format_summary  # noqa: E402
-from drillstring_ros.recorders.mcap_sink import McapSink  # noqa: E402
-from drillstring_ros.recorders.mcap_source import McapSource  # noqa: E402
-from drillstring_ros.recorders.rerun_sink import RerunSink  # noqa: E402
+from drillstring_ros.recorders.mcap.sink import McapSink  # noqa: E402
+from drillstring_ros.recorders.mcap.source import McapSource  # noqa: E402
+from drillstring_ros.recorders.rerun.sink import RerunSink  # noqa: E402
 from drillstring_ros.stream import play  # noqa: E402
 
 PUBLISH_RATE = 100.0  # Hz

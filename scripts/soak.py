@@ -25,7 +25,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / 'tests')]
 import synthetic as syn  # noqa: E402
 from rss import growth_line, status_kb  # noqa: E402
 
-from drillstring_ros.recorders.mcap_sink import McapSink  # noqa: E402
+from drillstring_ros.recorders.mcap.sink import McapSink  # noqa: E402
 from drillstring_ros.stream import Event, Published, play  # noqa: E402
 
 
@@ -69,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
         info = syn.run_info(publish_rate=args.rate)
         sinks = [McapSink(out / 'soak.mcap', overwrite=True)]
         if not args.no_rerun:
-            from drillstring_ros.recorders.rerun_sink import RerunSink
+            from drillstring_ros.recorders.rerun.sink import RerunSink
 
             rrd = out / 'soak.rrd'
             sinks.append(

@@ -21,8 +21,8 @@ import math
 
 from drillstring_ros import load_config
 from drillstring_ros.config import replace
-from drillstring_ros.dynamics.softtorque import SoftTorque
-from drillstring_ros.dynamics.torsion import first_frequency, impedance
+from drillstring_ros.controllers.softtorque import SoftTorque
+from drillstring_ros.model.torsion import first_frequency, impedance
 from drillstring_ros.studies.controls import (
     format_figures,
     plot_bit_speed,

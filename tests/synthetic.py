@@ -10,7 +10,6 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from drillstring_ros import __version__
 from drillstring_ros.stream import (
     METRIC_FIELDS,
     Command,
@@ -23,6 +22,7 @@ from drillstring_ros.stream import (
     Sample,
     WobCommand,
 )
+from drillstring_ros.version import __version__
 
 LENGTH = 1600.0  # m, drill pipe + collars
 BOREHOLE_RADIUS = 0.15  # m

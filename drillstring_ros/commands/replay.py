@@ -28,9 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Replay; prints what was replayed. Exit EXIT_RECORDING when the recorder failed."""
     try:
-        from drillstring_ros.recorders.mcap_source import McapSource
+        from drillstring_ros.recorders.mcap.source import McapSource
         from drillstring_ros.recorders.output import EXIT_RECORDING
-        from drillstring_ros.recorders.rerun_sink import RerunSink
+        from drillstring_ros.recorders.rerun.sink import RerunSink
         from drillstring_ros.stream import play
     except ImportError as exc:
         raise ValueError(f'replay needs mcap, mcap-ros2-support and rerun-sdk: {exc}') from None

@@ -7,7 +7,7 @@ import json
 import sys
 
 from drillstring_ros.config import load_config
-from drillstring_ros.settings import add_option, check_rates
+from drillstring_ros.runtime.options import add_option, check_rates
 
 
 def _index(text: str) -> int:
@@ -19,7 +19,7 @@ def _index(text: str) -> int:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``drillstring simulate``; those the node also has are checked as it checks
-    its parameters (:mod:`drillstring_ros.settings`)."""
+    its parameters (:mod:`drillstring_ros.runtime.options`)."""
     parser.add_argument('--config', metavar='FILE', help='YAML configuration (over the defaults)')
     add_option(parser, '--duration', 'duration', 'simulated time, s', default=20.0, positive=True)
     add_option(parser, '--delta', 'delta', 'dispersion of the random bit-rock germ')
@@ -42,9 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run and print the summary; exit code 0, 2 on bad input, 3 on a solver failure, 4
     (``EXIT_RECORDING``) when a recording failed mid-run."""
+    from drillstring_ros.analysis.summary import format_summary
     from drillstring_ros.dynamics.evolve import run_info, run_offline, single_thread_blas
     from drillstring_ros.dynamics.simulator import Simulator, SolverError
-    from drillstring_ros.dynamics.summary import format_summary
     from drillstring_ros.recorders.output import exit_code
     from drillstring_ros.recorders.sinks import SinkError, open_sinks
 

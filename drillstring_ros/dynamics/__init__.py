@@ -1,2 +1,6 @@
-"""Stepping the reduced model: random germ, bit-rock law, nonlinear forces, Newmark
-integrator, the ``Simulator`` and the time loop. Imports ``model``, ``config`` and ``stream``."""
+"""Stepping the reduced model. The face of the package is ``simulator`` (the ``Simulator``)
+and ``evolve`` (the time loop of control periods); behind it, by concept: ``bit/`` (the
+bit-rock law, its random germ and the bit solve), ``forces/`` (the nonlinear forces, their C
+element loop and the modal projections), ``step/`` (the named state and the compiled Newmark
+step), ``batch/`` (many realizations stepped together) and ``rig/`` (top drive, drawworks).
+Imports ``config``, ``stream``, ``model`` and ``analysis``; never rclpy, rerun or mcap."""

@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from drillstring_ros import __version__
+from drillstring_ros.analysis.summary import RunSummary
 from drillstring_ros.config import config_to_dict
-from drillstring_ros.dynamics.summary import RunSummary
 from drillstring_ros.stream import RunInfo, Sample
+from drillstring_ros.version import __version__
 
 if TYPE_CHECKING:  # the simulator (numba) is imported by whoever builds one
     from drillstring_ros.dynamics.simulator import Simulator

@@ -9,19 +9,16 @@ import time as _time
 import numpy as np
 
 from drillstring_ros.config import Config
-from drillstring_ros.dynamics import state as slot
-from drillstring_ros.dynamics.bitrock import (
-    DRILLING,
-    BitLaw,
-    consistent_rop,
-    mean_wob,
-    random_forces,
-)
-from drillstring_ros.dynamics.drawworks import checked_wob_setpoint, helical_buckling_load
-from drillstring_ros.dynamics.forces import NonlinearForces
-from drillstring_ros.dynamics.germ import check_delta, germ_for
-from drillstring_ros.dynamics.initial_state import lateral_coordinates, static_twist
-from drillstring_ros.dynamics.integrator import (
+from drillstring_ros.dynamics.bit import law
+from drillstring_ros.dynamics.bit.germ import check_delta, germ_for
+from drillstring_ros.dynamics.forces.nonlinear import NonlinearForces
+from drillstring_ros.dynamics.forces.projection import nodal_fields
+from drillstring_ros.dynamics.reports import SolverError, SolverStats, record_sample
+from drillstring_ros.dynamics.rig.drawworks import checked_wob_setpoint, helical_buckling_load
+from drillstring_ros.dynamics.rig.top_drive import drive_params, drive_state
+from drillstring_ros.dynamics.step import state as slot
+from drillstring_ros.dynamics.step.initial_state import lateral_coordinates, static_twist
+from drillstring_ros.dynamics.step.newmark import (
     AXIAL,
     StepOperators,
     bordered_solve,
@@ -29,11 +26,13 @@ from drillstring_ros.dynamics.integrator import (
     run_steps,
     step_operators,
 )
-from drillstring_ros.dynamics.periods import N_RECORD, lateral_profile, record_state, run_periods
-from drillstring_ros.dynamics.projection import nodal_fields
-from drillstring_ros.dynamics.solver import SolverError, SolverStats, record_sample
-from drillstring_ros.dynamics.step_parts import step_workspace
-from drillstring_ros.dynamics.top_drive import drive_params, drive_state
+from drillstring_ros.dynamics.step.periods import (
+    N_RECORD,
+    lateral_profile,
+    record_state,
+    run_periods,
+)
+from drillstring_ros.dynamics.step.stages import step_workspace
 from drillstring_ros.model.assembly import unit_geometric_stiffness
 from drillstring_ros.model.dofs import TX, U, dof, field
 from drillstring_ros.model.modal import modal_analysis
@@ -97,7 +96,7 @@ class Simulator:
         """Draw the germ of (delta, seed, realization) and the bit law it gives."""
         delta = self.config.uncertainty.delta
         self.germ = np.eye(2) if delta == 0.0 else germ_for(delta, self.seed, self.realization)
-        self.law = BitLaw.from_config(self.config.bit_rock, self.germ)
+        self.law = law.BitLaw.from_config(self.config.bit_rock, self.germ)
 
     def _set_stiffness(self, wob: float) -> None:
         """Reduced stiffness and damping of the static state at ``wob`` (N): the tension is
@@ -142,17 +141,17 @@ class Simulator:
         phi = basis.phi
         p = self.law.params
         omega0 = op.top_speed
-        rop0 = consistent_rop(self.law, op.initial_wob, omega0)
+        rop0 = law.consistent_rop(self.law, op.initial_wob, omega0)
         vel = np.zeros(phi.shape[0])
         vel[field(U)] = rop0
         vel[field(TX)] = omega0
         v = np.linalg.solve(self._Mr, phi.T @ (self._M @ vel))  # M-projection on the basis
         q = lateral_coordinates(self.config, basis, self.gap)
         on_rock = self.config.physics.bit_rock
-        wob_m0 = mean_wob(rop0, omega0, p) if omega0 != 0.0 else op.initial_wob
+        wob_m0 = law.mean_wob(rop0, omega0, p) if omega0 != 0.0 else op.initial_wob
         tob0 = 0.0
         if on_rock:
-            _, tob_r = random_forces(wob_m0, rop0, omega0, p, self.law.germ)
+            _, tob_r = law.random_forces(wob_m0, rop0, omega0, p, self.law.germ)
             tob0 = float(tob_r)
         if op.initial_twist:
             q += static_twist(self.basis, self._Kr, self._Cr @ v, self._bit_modes, tob0)
@@ -171,7 +170,7 @@ class Simulator:
         st[slot.TOP_ANGLE] = float(self._top_modes @ q)
         st[slot.TOP_SPEED] = st[slot.SETPOINT] = omega0
         if on_rock:
-            st[slot.BIT_CONTACT] = DRILLING
+            st[slot.BIT_CONTACT] = law.DRILLING
             st[slot.HOLE] = hole
         else:
             st[slot.HOLE] = math.inf  # off bottom for ever: the bit never reaches the rock

@@ -85,10 +85,10 @@ def _sink(
     """A recorder of ``kind``, not yet opened; SinkError when its package is missing."""
     try:
         if kind == 'mcap':
-            from drillstring_ros.recorders.mcap_sink import McapSink
+            from drillstring_ros.recorders.mcap.sink import McapSink
 
             return McapSink(mcap_path, clock=clock, overwrite=overwrite)
-        from drillstring_ros.recorders.rerun_sink import RerunSink
+        from drillstring_ros.recorders.rerun.sink import RerunSink
 
         return RerunSink(
             rerun, rrd_path or None, rerun_addr or None, overwrite=overwrite, footer=footer

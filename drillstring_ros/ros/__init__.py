@@ -1,2 +1,3 @@
-"""Everything that imports rclpy: the ``drillstring_sim`` node, its parameters, messages and
-pacing. Nothing outside this folder imports rclpy."""
+"""Everything that imports rclpy or ROS messages: the ``drillstring_sim`` node, its
+parameters and publishers, and the controller nodes. Nothing outside this folder imports
+rclpy."""

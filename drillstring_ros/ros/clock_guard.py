@@ -15,8 +15,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 
-from drillstring_ros.recorders import schemas
-from drillstring_ros.ros.diagnostics import OK, WARN, Status
+from drillstring_ros.messages import schemas
+from drillstring_ros.runtime.diagnostics import OK, WARN, Status
 
 NAME_UNKNOWN = '_NODE_NAME_UNKNOWN_'  # rmw's name of a node not yet discovered
 UNKNOWN = '(a node not yet discovered)'

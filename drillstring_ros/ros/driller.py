@@ -27,7 +27,7 @@ from drillstring_msgs.msg import TopDriveCommand, TopDriveState, WobCommand
 from rclpy.node import Node
 
 from drillstring_ros.config import read_yaml
-from drillstring_ros.recorders import schemas
+from drillstring_ros.messages import schemas
 from drillstring_ros.ros.controller import StartupError, command_qos, run_node, seconds
 
 NODE_NAME = 'driller'

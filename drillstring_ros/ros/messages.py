@@ -16,10 +16,10 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from drillstring_ros.dynamics.metrics import StickSlipMetrics as Figures
-from drillstring_ros.recorders import cdr, schemas
+from drillstring_ros.analysis.metrics import StickSlipMetrics as Figures
+from drillstring_ros.messages import cdr, schemas
 from drillstring_ros.ros.clock_guard import ClockGuard
-from drillstring_ros.ros.diagnostics import Status
+from drillstring_ros.runtime.diagnostics import Status
 from drillstring_ros.stream import Sample
 
 DEPTH = 10  # keep-last depth of the topics (docs/node.md)

@@ -1,6 +1,6 @@
 """The ROS 2 node ``drillstring_sim``: the simulator on the ROS graph, paced to wall time.
 
-A thin rclpy shell around :class:`~drillstring_ros.ros.stepping.SteppingLoop`, which owns the
+A thin rclpy shell around :class:`~drillstring_ros.runtime.stepping.SteppingLoop`, which owns the
 simulator on its own thread. That thread also takes the command topics itself before each
 control period (:mod:`~drillstring_ros.ros.intake`: no executor serves them) and publishes the
 samples and, about once a second, the diagnostics, so a busy client costs no executor work and
@@ -37,12 +37,11 @@ from std_srvs.srv import SetBool, Trigger
 
 from drillstring_ros.config import ConfigError
 from drillstring_ros.dynamics.evolve import run_info, single_thread_blas
-from drillstring_ros.dynamics.kernels import compile_if_uncached
+from drillstring_ros.dynamics.kernel_cache import compile_if_uncached
 from drillstring_ros.dynamics.simulator import Simulator
-from drillstring_ros.recorders import schemas
+from drillstring_ros.messages import schemas
 from drillstring_ros.recorders.output import exit_code
 from drillstring_ros.recorders.sinks import SinkError, open_sinks
-from drillstring_ros.ros.diagnostics import DiagnosticsWindow, flatten, summary_text
 from drillstring_ros.ros.intake import Intake
 from drillstring_ros.ros.messages import (
     DEPTH,
@@ -53,10 +52,11 @@ from drillstring_ros.ros.messages import (
     stamp,
 )
 from drillstring_ros.ros.parameters import ParameterTable, StartupError
-from drillstring_ros.ros.stepping import SteppingLoop
-from drillstring_ros.ros.transport import udp_only
 from drillstring_ros.ros.views import Views
-from drillstring_ros.settings import build_config
+from drillstring_ros.runtime.diagnostics import DiagnosticsWindow, flatten, summary_text
+from drillstring_ros.runtime.options import build_config
+from drillstring_ros.runtime.stepping import SteppingLoop
+from drillstring_ros.runtime.transport import udp_only
 from drillstring_ros.stream import Diagnostics, Header, Sample
 
 NODE_NAME = 'drillstring_sim'

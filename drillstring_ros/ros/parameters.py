@@ -1,5 +1,5 @@
-"""The node's ROS parameters: the table of :mod:`drillstring_ros.settings` declared on a node,
-with descriptors (type, range, read-only) and the callbacks that check every set."""
+"""The node's ROS parameters: the table of :mod:`drillstring_ros.runtime.options` declared
+on a node, with descriptors (type, range, read-only) and the callbacks that check every set."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from drillstring_ros.config import ConfigError
-from drillstring_ros.settings import (
+from drillstring_ros.runtime.options import (
     BY_NAME,
     RESET,
     SPECS,

@@ -2,7 +2,7 @@
 
 On every ``top_drive/state`` message (speed, torque; header.stamp = simulated time) it
 publishes on ``top_drive/speed_cmd`` the setpoint ``nominal - HP(T_s) / Z`` of
-:class:`drillstring_ros.dynamics.softtorque.SoftTorque`, stamped with the state's stamp; the
+:class:`drillstring_ros.controllers.softtorque.SoftTorque`, stamped with the state's stamp; the
 high-pass advances by the stamp difference of successive states. ``T_s`` is the string torque:
 the state's torque with the kinematic drive; with ``top_drive.model: pi`` in ``config``, whose
 state reports the motor torque, the torque less the rotor's inertia torque ``J dw/dt`` (J =
@@ -31,8 +31,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from drillstring_ros.config import ConfigError, load_config
-from drillstring_ros.dynamics.softtorque import SoftTorque
-from drillstring_ros.recorders import schemas
+from drillstring_ros.controllers.softtorque import SoftTorque
+from drillstring_ros.messages import schemas
 from drillstring_ros.ros.controller import StartupError, command_qos, run_node, seconds
 
 NODE_NAME = 'softtorque'

@@ -1,7 +1,7 @@
 """Standard views of the rig on the graph: the static frames on /tf_static and the string's
 shape as a visualization_msgs/MarkerArray, for RViz and Foxglove's 3D panel.
 
-The frames and shapes are those of :mod:`drillstring_ros.recorders.views` (which the MCAP
+The frames and shapes are those of :mod:`drillstring_ros.messages.views` (which the MCAP
 recorder records). /tf_static needs ``tf2_msgs``, which a ROS 2 install has (no wheel on PyPI):
 without it the node says so once in its log and publishes no transform.
 """
@@ -14,8 +14,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
-from drillstring_ros.recorders import cdr, schemas
-from drillstring_ros.recorders.views import Frame, static_frames
+from drillstring_ros.messages import cdr, schemas
+from drillstring_ros.messages.views import Frame, static_frames
 from drillstring_ros.stream import Sample
 
 MARKERS = schemas.SHAPE.node_name
@@ -76,8 +76,8 @@ class Views:
 
     def lateral(self, ns: int, sample: Sample, node_x: np.ndarray, borehole_radius: float) -> None:
         """The string's shape at a lateral sample stamped ``ns`` (nodes at ``node_x``, m from
-        the top), as the CDR of :class:`~drillstring_ros.recorders.cdr.Markers` (the messages
-        of :func:`~drillstring_ros.recorders.views.string_shapes`; a new template when the string
+        the top), as the CDR of :class:`~drillstring_ros.messages.cdr.Markers` (the messages
+        of :func:`~drillstring_ros.messages.views.string_shapes`; a new template when the string
         or the borehole changed)."""
         kept = self._geometry
         if kept is None or kept[0] is not node_x or kept[1] != borehole_radius:

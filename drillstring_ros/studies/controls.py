@@ -9,10 +9,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from drillstring_ros.analysis.metrics import SlidingMetrics
 from drillstring_ros.config import Config
-from drillstring_ros.dynamics.metrics import SlidingMetrics
+from drillstring_ros.controllers.softtorque import SoftTorque
 from drillstring_ros.dynamics.simulator import Simulator
-from drillstring_ros.dynamics.softtorque import SoftTorque
 from drillstring_ros.stream import Metrics, Sample
 
 

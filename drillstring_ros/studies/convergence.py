@@ -130,9 +130,9 @@ def measure(
 ) -> dict[str, float]:
     """Run ``regime`` at time step ``dt`` (s), the initial deflection scaled by
     1 + ``perturbation``; its statistics (SI units, fractions 0..1)."""
+    from drillstring_ros.analysis.summary import RunSummary
     from drillstring_ros.dynamics.evolve import evolve
     from drillstring_ros.dynamics.simulator import Simulator
-    from drillstring_ros.dynamics.summary import RunSummary
 
     sim = Simulator(regime.config(dt, base, perturbation))
     summary = RunSummary(regime.transient)

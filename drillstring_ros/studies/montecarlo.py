@@ -33,8 +33,8 @@ import scipy.linalg  # noqa: F401  (loads scipy's BLAS before BLAS below finds i
 from threadpoolctl import ThreadpoolController
 
 from drillstring_ros.config import Config
+from drillstring_ros.dynamics.bit.germ import check_delta
 from drillstring_ros.dynamics.evolve import control_steps
-from drillstring_ros.dynamics.germ import check_delta
 from drillstring_ros.model.modal import ModalBasis, modal_analysis
 from drillstring_ros.studies.ensemble import (
     Ensemble,
@@ -47,7 +47,7 @@ from drillstring_ros.studies.ensemble import (
 from drillstring_ros.studies.workers import start_server
 
 if TYPE_CHECKING:
-    from drillstring_ros.dynamics.batch import Batch
+    from drillstring_ros.dynamics.batch.rows import Batch
 
 # numpy's and scipy's BLAS, found once at import (both are loaded by then): finding them walks
 # the loaded libraries (dl_iterate_phdr) with a Python callback, which deadlocks with a thread
@@ -103,7 +103,7 @@ def _init_worker(model: Config, basis: ModalBasis) -> None:
 def _batch_for(tasks: list[Task], rows: int) -> Batch:
     """A Batch of ``rows`` rows for the tasks' model: this process's last one when it has
     them, else one built on a single modal basis (the parent's when it sent one)."""
-    from drillstring_ros.dynamics.batch import Batch  # numba: workers only
+    from drillstring_ros.dynamics.batch.rows import Batch  # numba: workers only
     from drillstring_ros.dynamics.simulator import Simulator
 
     model = with_delta(tasks[0].config, 0.0, 0)

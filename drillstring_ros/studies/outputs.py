@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring_ros import __version__
 from drillstring_ros.studies.ensemble import SIGNALS, UNITS, EnsembleStats, Summary
 from drillstring_ros.studies.montecarlo import MonteCarloResult
+from drillstring_ros.version import __version__
 
 
 def run_record(result: MonteCarloResult, config_file: Path | None) -> dict:

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from drillstring_ros.analysis.stall import STALL_RATIO
 from drillstring_ros.config import Config, replace
-from drillstring_ros.dynamics.state import STALL_RATIO
 
 
 @dataclass(frozen=True)

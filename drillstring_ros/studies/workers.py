@@ -11,7 +11,7 @@ import os
 from multiprocessing import forkserver, get_context
 from multiprocessing.context import BaseContext
 
-PRELOAD = ['drillstring_ros.dynamics.batch']  # what every worker runs on
+PRELOAD = ['drillstring_ros.dynamics.batch.rows']  # what every worker runs on
 
 
 def start_server() -> BaseContext:

@@ -11,7 +11,7 @@ from conftest import VENV
 from matplotlib.image import imread
 
 from drillstring_ros.commands import montecarlo as cmd
-from drillstring_ros.dynamics.germ import germ_for
+from drillstring_ros.dynamics.bit.germ import germ_for
 
 
 def parse(argv):

@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from drillstring_ros.config import load_config
-from drillstring_ros.dynamics.bitrock import steady_state
+from drillstring_ros.dynamics.bit.law import steady_state
 
 
 def drillstring(*args: str, timeout: float = 300.0) -> subprocess.CompletedProcess:

@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 
 import drillstring_ros as ds
 from drillstring_ros.config import ConfigError, replace
-from drillstring_ros.dynamics.bitrock import steady_state
+from drillstring_ros.dynamics.bit.law import steady_state
 from drillstring_ros.dynamics.simulator import SolverError
 
 AXIAL_TORSIONAL = {'physics': {'lateral': False}}

@@ -10,7 +10,7 @@ import pytest
 import drillstring_ros as ds
 from drillstring_ros.config import replace
 from drillstring_ros.dynamics import simulator as simulator_module
-from drillstring_ros.dynamics.germ import germ_for
+from drillstring_ros.dynamics.bit.germ import germ_for
 
 STEPS = (0.1, 0.2, 0.3)  # s, sample times compared after the reset
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from conftest import REPO, VENV
 
-from drillstring_ros.recorders import schemas
+from drillstring_ros.messages import schemas
 
 SOURCE = REPO / 'layouts' / 'foxglove_layout.json'
 LAYOUT = json.loads(SOURCE.read_text())

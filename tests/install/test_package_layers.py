@@ -30,20 +30,28 @@ ROS_MODULES = {
     'tf2_msgs',
 }
 RECORDING_AND_PLOTTING = {'rerun', 'mcap', 'mcap_ros2', 'matplotlib', 'dask', 'distributed'}
-# The package's own layers each folder may import (besides itself).
+# The package's own layers each folder may import (besides itself), bottom to top.
+_CORE = {'version', 'config', 'stream'}
 ALLOWED = {
+    'version': set(),
     'config': set(),
     'stream': set(),
     'model': {'config'},
-    'dynamics': {'config', 'stream', 'model'},
-    'studies': {'config', 'stream', 'model', 'dynamics'},
-    'recorders': {'config', 'stream'},
-    'settings': {'config', 'dynamics'},
-    'ros': {'config', 'stream', 'model', 'dynamics', 'recorders', 'settings'},
-    'commands': {'config', 'stream', 'model', 'dynamics', 'studies', 'recorders', 'settings'},
-    'cli': {'config', 'commands'},
+    'analysis': _CORE | {'model'},
+    'messages': _CORE,
+    'dynamics': _CORE | {'model', 'analysis'},
+    'controllers': _CORE | {'model', 'analysis'},
+    'studies': _CORE | {'model', 'analysis', 'dynamics', 'controllers'},
+    'recorders': _CORE | {'messages'},
+    'runtime': _CORE
+    | {'model', 'analysis', 'dynamics', 'controllers', 'messages', 'recorders'},
+    'ros': _CORE
+    | {'model', 'analysis', 'dynamics', 'controllers', 'messages', 'recorders', 'runtime'},
+    'commands': _CORE
+    | {'model', 'analysis', 'dynamics', 'studies', 'messages', 'recorders', 'runtime'},
+    'cli': _CORE | {'commands'},
 }
-TOP_LEVEL = {'__version__'}  # names imported from the package root by any layer
+TOP_LEVEL: set[str] = set()  # names any layer may import from the package root: none
 
 
 def layer_of(path: Path) -> str:
@@ -82,8 +90,11 @@ def test_the_package_has_about_ten_entries_each_a_concept() -> None:
     entries = sorted(
         p.name for p in PACKAGE.iterdir() if p.name not in ('__pycache__', '__init__.py')
     )
-    assert len(entries) <= 13, entries
-    for folder in ('model', 'dynamics', 'studies', 'recorders', 'ros', 'commands'):
+    assert len(entries) <= 16, entries
+    for folder in (
+        'model', 'analysis', 'dynamics', 'controllers', 'studies', 'messages', 'recorders',
+        'runtime', 'ros', 'commands',
+    ):
         assert (PACKAGE / folder / '__init__.py').is_file(), folder
 
 
@@ -96,7 +107,7 @@ def test_each_module_imports_only_from_the_layers_below(path: Path) -> None:
         root = module.split('.')[0]
         if layer != 'ros':
             assert root not in ROS_MODULES, f'{module} imported outside ros/'
-        if layer in ('model', 'dynamics', 'config', 'stream'):
+        if layer in ('model', 'analysis', 'dynamics', 'controllers', 'config', 'stream'):
             assert root not in RECORDING_AND_PLOTTING, f'{module} imported by the core'
         reached = package_layers(module, names) - {layer}
         assert reached <= allowed, f'{layer} imports {sorted(reached - allowed)} via {module}'

@@ -18,8 +18,8 @@ import synthetic as syn  # noqa: E402
 from mcap.reader import make_reader  # noqa: E402
 from mcap.writer import CompressionType, Writer  # noqa: E402
 
-from drillstring_ros.recorders.mcap_index import pack_chunk_indexes  # noqa: E402
-from drillstring_ros.recorders.mcap_sink import McapSink  # noqa: E402
+from drillstring_ros.recorders.mcap.index import pack_chunk_indexes  # noqa: E402
+from drillstring_ros.recorders.mcap.sink import McapSink  # noqa: E402
 from drillstring_ros.stream import play  # noqa: E402
 
 CHANNELS = 6  # as many as the node's recordings have topics per chunk
@@ -91,7 +91,7 @@ SENDS = textwrap.dedent(
     import sys
     import synthetic as syn
     from drillstring_ros.recorders.sinks import open_sinks
-    from drillstring_ros.recorders.rerun_sink import RerunSink
+    from drillstring_ros.recorders.rerun.sink import RerunSink
     from drillstring_ros.stream import play
 
     def rss_kb():

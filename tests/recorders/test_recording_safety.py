@@ -19,14 +19,14 @@ rr = pytest.importorskip('rerun')
 
 import synthetic as syn  # noqa: E402
 
-from drillstring_ros.recorders.mcap_sink import McapSink  # noqa: E402
+from drillstring_ros.recorders.mcap.sink import McapSink  # noqa: E402
 from drillstring_ros.recorders.output import (  # noqa: E402
     EXIT_RECORDING,
     RecordingRefused,
     exit_code,
     failures,
 )
-from drillstring_ros.recorders.rerun_sink import RerunSink  # noqa: E402
+from drillstring_ros.recorders.rerun.sink import RerunSink  # noqa: E402
 from drillstring_ros.stream import play  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -87,8 +87,8 @@ HOLDER = textwrap.dedent(
     """
     import sys
     import synthetic as syn
-    from drillstring_ros.recorders.mcap_sink import McapSink
-    from drillstring_ros.recorders.rerun_sink import RerunSink
+    from drillstring_ros.recorders.mcap.sink import McapSink
+    from drillstring_ros.recorders.rerun.sink import RerunSink
 
     path = sys.argv[2]
     sink = McapSink(path) if sys.argv[1] == 'mcap' else RerunSink('save', path)
@@ -164,9 +164,9 @@ FILLER = textwrap.dedent(
     """
     import os, resource, signal, sys
     import synthetic as syn
-    from drillstring_ros.recorders.mcap_sink import McapSink
+    from drillstring_ros.recorders.mcap.sink import McapSink
     from drillstring_ros.recorders.output import exit_code, failures
-    from drillstring_ros.recorders.rerun_sink import RerunSink
+    from drillstring_ros.recorders.rerun.sink import RerunSink
     from drillstring_ros.stream import Published
 
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)

@@ -22,8 +22,8 @@ from msg_types import drillstring_typestore  # noqa: E402
 from node_harness import CFG, Peer, SimProcess, sim_command  # noqa: E402
 from rosbags.rosbag2.storage_mcap import McapReader  # noqa: E402
 
-from drillstring_ros.dynamics.metrics import default_window  # noqa: E402
-from drillstring_ros.recorders import schemas as sc  # noqa: E402
+from drillstring_ros.analysis.metrics import default_window  # noqa: E402
+from drillstring_ros.messages import schemas as sc  # noqa: E402
 from drillstring_ros.stream import METRIC_FIELDS  # noqa: E402
 
 WINDOW = default_window(CFG)  # s, two first torsional periods

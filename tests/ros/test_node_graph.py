@@ -27,7 +27,7 @@ from node_harness import (  # noqa: E402
     sim_command,
 )
 
-from drillstring_ros.settings import SPECS  # noqa: E402
+from drillstring_ros.runtime.options import SPECS  # noqa: E402
 
 
 @pytest.fixture(scope='module')

@@ -9,8 +9,7 @@ import pytest
 import yaml
 
 from drillstring_ros.config import DELTA_MAX, load_config
-from drillstring_ros.ros.pacing import Pacer
-from drillstring_ros.settings import (
+from drillstring_ros.runtime.options import (
     BY_NAME,
     SPECS,
     build_config,
@@ -19,6 +18,7 @@ from drillstring_ros.settings import (
     config_defaults,
     config_overrides,
 )
+from drillstring_ros.runtime.pacing import Pacer
 
 PARAMS_FILE = Path(__file__).resolve().parents[2] / 'drillstring_ros' / 'params' / 'sim.yaml'
 # The node's section in any namespace, as rcl matches it.

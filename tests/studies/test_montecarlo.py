@@ -5,8 +5,8 @@ import pytest
 
 import drillstring_ros as ds
 from drillstring_ros.config import replace
-from drillstring_ros.dynamics.batch import Batch
-from drillstring_ros.dynamics.germ import germ_for
+from drillstring_ros.dynamics.batch.rows import Batch
+from drillstring_ros.dynamics.bit.germ import germ_for
 from drillstring_ros.studies import montecarlo
 from drillstring_ros.studies.ensemble import RecordSpec
 

@@ -1,0 +1,331 @@
+"""The step loop of ``integrator.run_steps`` on a batch of realizations (compiled).
+
+The rows of Q, V, A (R, n) are R realizations of one model that differ only in their bit-rock
+germ. Per step, the linear products of all rows (history, modal <-> nodal projections, the
+constrained solve) are matrix-matrix products; the element kernel, the bit law (with its stall
+Newton) and the fixed-point bookkeeping run per row, each row with its own iteration count: a
+row whose fixed point has stopped is frozen and leaves the products. Every other part of a row
+is written as in ``run_steps`` and the products are the C loop's
+(``projection.rows_product_into``: a row's sums do not depend on the other rows), so a row is
+its single run bit for bit, whatever the batch size. The step allocates its
+arrays once per call. The rows' nodal fields are advanced with them, as in ``run_steps``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from drillstring_ros.dynamics.bit.law import GermEntries
+from drillstring_ros.dynamics.forces.projection import (
+    block_rows_into,
+    nodal_forces_rows_into,
+    nodal_rows,
+    nodal_rows_into,
+    scratch,
+    scratch_rows,
+)
+from drillstring_ros.dynamics.step.stages import (
+    REPROJECT_STEPS,
+    ROTATION,
+    _bit_forces,
+    accepted,
+    all_finite,
+    begin_step,
+    commit_step,
+    newmark_commit,
+    newmark_predictor,
+    newmark_rates,
+    same_flags,
+    step_history,
+    top_multiplier,
+)
+from drillstring_ros.dynamics.step.state import (
+    BIT_CONTACT,
+    BIT_SPEED_GUESS,
+    CONTRACTION,
+    HOLE,
+    LAST_RAW_WOB,
+    MEAN_WOB_GUESS,
+    STEPS,
+    UNMEASURED_STEPS,
+)
+
+
+@njit(cache=True, nogil=True)
+def run_batch_steps(
+    n_steps,
+    dt,
+    Q,
+    V,
+    A,
+    fields,
+    state,
+    counters,
+    touching,
+    drive,
+    failed,
+    Mr_b,
+    Cr_b,
+    idx,
+    bit_modes,
+    top_modes,
+    coef,
+    P_b,
+    c,
+    PB,
+    Wb,
+    r_top,
+    max_accel,
+    drive_params,
+    wob_rate,
+    law_p,
+    germs,
+    tol,
+    max_iter,
+    force_args,
+):
+    """Advance the rows r with ``failed[r]`` False by up to ``n_steps`` steps of dt, in place.
+
+    Arguments as ``integrator.run_steps``, one row per realization: Q, V, A (R, n), state
+    (R, N_STATE), counters (R, N_COUNTERS), touching (R, n_nodes), drive (R, k), fields
+    (R, 3, 6 n_nodes) the nodal fields of each row's q, v, a; ``germs``
+    (R, 3) the germ entries (g11, g12, g22). A row whose step fails (no convergence, bit solve
+    failure) gets ``failed[r]`` True and stays at its last good step; the call then returns
+    after that step. Returns the number of steps taken by the rows that did not fail.
+    """
+    a1, top_stiffness = coef[1], coef[4]  # NewmarkCoefficients
+    bit_rows = np.ascontiguousarray(bit_modes.T)
+    R, nq = Q.shape
+    nn = touching.shape[1]
+    new_touching = np.zeros(touching.shape, dtype=np.bool_)
+    new_drive = drive.copy()
+    fam = force_args[0]
+    nf = fields.shape[2]
+    # The arrays of a step, allocated once per call; the first m (or act.size) rows are used.
+    terms = np.empty((R, 3, nq))  # per row: velocity, mass and damping histories
+    history = np.empty((R, nq))
+    damping = np.empty((R, nq))
+    qk = np.empty((R, nq))
+    rhs = np.empty((R, nq))
+    forces = np.empty((R, nq))
+    qf = np.empty((R, nq))
+    gathered = np.empty((R, nq))
+    theta = np.empty(R)
+    begun = np.empty((R, 2))  # top speed, static WOB
+    bit_terms = np.empty((R, 2, 2))  # per row: the bit rows of its velocity history and of q
+    bit_disp_free = np.empty((R, 2))
+    bit_speed_free = np.empty(2)
+    bit_force = np.empty((R, 2))
+    # Per row: mode, speed guess, WOB guess, WOB, TOB, raw WOB, contraction, last change.
+    fp = np.empty((R, 8))
+    unmeasured = np.empty(R, dtype=np.int64)
+    iters = np.empty(R, dtype=np.int64)
+    going = np.empty(R, dtype=np.bool_)
+    done = np.empty(R, dtype=np.bool_)
+    solved = np.empty(R, dtype=np.bool_)
+    nt = np.empty((R, nn), dtype=np.bool_)
+    nd_k = np.empty((R, nf))  # of the iterates, and of vel_history
+    nd_vh = np.empty((R, nf))
+    dk = np.empty((R, nf))  # of the active rows' iterate, velocity and acceleration
+    dvk = np.empty((R, nf))
+    dak = np.empty((R, nf))
+    shifted = np.empty((R, nf))
+    work = scratch(R, fam[2].size, fam[4].shape[0])
+    for n in range(n_steps):
+        live = np.flatnonzero(~failed)
+        m = live.size
+        if m == 0:
+            return n
+        wk = scratch_rows(work, m)
+        for j in range(m):
+            r = live[j]
+            begun[j, 0], begun[j, 1], theta[j] = begin_step(
+                state[r], drive[r], new_drive[r], drive_params, max_accel, wob_rate, dt
+            )
+            step_history(Q[r], V[r], A[r], coef, dt, bit_rows, terms[j], qk[j], bit_terms[j])
+            row = fields[r]  # its q, v, a fields
+            newmark_predictor(row[0], row[1], row[2], coef, dt, nd_k[j], nd_vh[j])
+            st = state[r]
+            fp[j, 0] = st[BIT_CONTACT]
+            fp[j, 1] = st[BIT_SPEED_GUESS]
+            fp[j, 2] = st[MEAN_WOB_GUESS]
+            fp[j, 6] = st[CONTRACTION]
+            fp[j, 7] = 0.0
+            unmeasured[j] = counters[r, UNMEASURED_STEPS]
+            iters[j] = 0
+            going[j] = True
+            done[j] = False
+        block_rows_into(Mr_b, idx, terms[:m, 1], history[:m], wk)
+        block_rows_into(Cr_b, idx, terms[:m, 2], damping[:m], wk)
+        for j in range(m):
+            for i in range(nq):
+                history[j, i] += damping[j, i]
+                rhs[j, i] = history[j, i]
+        for it in range(max_iter):
+            act = np.flatnonzero(going[:m])
+            na = act.size
+            if na == 0:
+                break
+            for i in range(na):
+                j = act[i]
+                row = fields[live[j]]
+                dk[i] = nd_k[j]
+                newmark_rates(nd_k[j], row[0], row[1], row[2], nd_vh[j], coef, dt, dvk[i], dak[i])
+            wa = scratch_rows(work, na)
+            nodal_forces_rows_into(
+                dk[:na], dvk[:na], dak[:na], *force_args, nt[:na], forces[:na], wa
+            )
+            for i in range(na):
+                for k in range(nq):
+                    forces[i, k] += history[act[i], k]
+            block_rows_into(P_b, idx, forces[:na], qf[:na], wa)  # then + theta c
+            for i in range(na):
+                th = theta[act[i]]
+                d0 = d1 = 0.0
+                for k in range(nq):
+                    x = qf[i, k] + th * c[k]
+                    qf[i, k] = x
+                    d0 += bit_modes[k, 0] * x
+                    d1 += bit_modes[k, 1] * x
+                bit_disp_free[i, 0], bit_disp_free[i, 1] = d0, d1
+            for i in range(na):
+                j = act[i]
+                r = live[j]
+                st = state[r]
+                for k in range(2):
+                    free = a1 * (bit_disp_free[i, k] - bit_terms[j, 1, k])
+                    bit_speed_free[k] = free + bit_terms[j, 0, k]
+                ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = _bit_forces(
+                    bit_speed_free,
+                    bit_disp_free[i],
+                    Wb,
+                    a1,
+                    st[BIT_CONTACT],
+                    st[HOLE],
+                    begun[j, 1],
+                    law_p,
+                    GermEntries(germs[r, 0], germs[r, 1], germs[r, 2]),
+                    fp[j, 1],
+                    fp[j, 2],
+                    st[LAST_RAW_WOB],
+                )
+                iters[j] = it + 1
+                going[j] = ok
+                solved[i] = ok
+                if ok:
+                    fp[j, 0], fp[j, 1], fp[j, 2] = now_mode, w_next, wob_next
+                    fp[j, 3], fp[j, 4], fp[j, 5] = wob, tob, wob_raw
+                    bit_force[j, 0] = force_u
+                    bit_force[j, ROTATION] = torque
+            for i in range(na):
+                if not solved[i]:
+                    continue
+                j = act[i]
+                r = live[j]
+                f_u, f_t = bit_force[j, 0], bit_force[j, ROTATION]
+                change = 0.0
+                scale = 0.0
+                for k in range(nq):
+                    x = qf[i, k] + PB[k, 0] * f_u + PB[k, ROTATION] * f_t
+                    change += (x - qk[j, k]) ** 2
+                    scale += (x - Q[r, k]) ** 2
+                    qk[j, k] = x
+                change = np.sqrt(change)
+                scale = np.sqrt(scale) + 1e-300
+                rhs[j] = forces[i]
+                new_touching[r] = nt[i]
+                converged, fp[j, 6], unmeasured[j] = accepted(
+                    it,
+                    change,
+                    scale,
+                    fp[j, 7],
+                    fp[j, 6],
+                    unmeasured[j],
+                    tol,
+                    fp[j, 0] == state[r, BIT_CONTACT] and same_flags(nt[i], touching[r]),
+                )
+                if converged:
+                    going[j] = False
+                    done[j] = True
+                fp[j, 7] = change
+            again = np.flatnonzero(going[:m])  # the next iteration's nodal fields
+            if again.size:
+                project_rows(qk, again, fam, gathered, shifted, work)
+                for i in range(again.size):
+                    nd_k[again[i]] = shifted[i]
+        stop = False
+        for j in range(m):
+            r = live[j]
+            if not done[j] or not all_finite(qk[j]):
+                failed[r] = True
+                stop = True
+                continue
+            f_u, f_t = bit_force[j, 0], bit_force[j, ROTATION]
+            mult = top_multiplier(theta[j], top_stiffness, rhs[j], bit_modes, f_u, f_t, r_top)
+            values = (
+                theta[j],
+                begun[j, 0],
+                begun[j, 1],
+                fp[j, 0],
+                fp[j, 1],
+                fp[j, 6],
+                fp[j, 2],
+                fp[j, 3],
+                fp[j, 5],
+                fp[j, 4],
+                mult,
+            )
+            commit_step(
+                Q[r],
+                V[r],
+                A[r],
+                qk[j],
+                coef,
+                dt,
+                terms[j, 0],
+                touching[r],
+                new_touching[r],
+                state[r],
+                counters[r],
+                drive[r],
+                new_drive[r],
+                bit_rows,
+                values,
+                iters[j],
+                unmeasured[j],
+            )
+        # The nodal fields of the rows that took the step (the integrator module docstring):
+        # advanced, or projected afresh after every REPROJECT_STEPS-th step, each in one product.
+        fresh = np.zeros(m, dtype=np.bool_)
+        advanced = np.zeros(m, dtype=np.bool_)
+        for j in range(m):
+            r = live[j]
+            fresh[j] = not failed[r] and counters[r, STEPS] % REPROJECT_STEPS == 0
+            advanced[j] = not failed[r] and not fresh[j]
+        moved = np.flatnonzero(advanced)
+        if moved.size:
+            project_rows(qk, moved, fam, gathered, shifted, work)
+        for i in range(moved.size):
+            j = moved[i]
+            row = fields[live[j]]
+            newmark_commit(row[0], row[1], row[2], shifted[i], nd_vh[j], coef, dt)
+        rows = live[fresh]
+        if rows.size:
+            projected = nodal_rows(np.vstack((Q[rows], V[rows], A[rows])), fam)
+            for j in range(rows.size):
+                for k in range(3):
+                    fields[rows[j], k] = projected[k * rows.size + j]
+        if stop:
+            return n + 1
+    return n_steps
+
+
+@njit(cache=True)
+def project_rows(x, rows, fam, gathered, nodal, work):
+    """nodal[i] = the nodal fields of x[rows[i]] (``projection.nodal_rows_into``), by way of the
+    scratch ``gathered`` (as many rows as x) and ``work`` (``projection.scratch`` as large)."""
+    k = rows.size
+    for i in range(k):
+        gathered[i] = x[rows[i]]
+    nodal_rows_into(gathered[:k], fam, nodal[:k], scratch_rows(work, k))

@@ -111,7 +111,7 @@ def test_the_documented_warm_up_compiles_the_kernels_into_the_install_once(
     run_checked([str(cli), 'simulate', '--duration', '0.01'], env, timeout=300)
     cached = numba_cache(colcon_install)
     modules = {Path(name).name.split('.')[0] for name in cached}
-    assert {'element_forces', 'projection', 'integrator', 'bitrock'} <= modules, sorted(modules)
+    assert {'element', 'projection', 'newmark', 'law'} <= modules, sorted(modules)
     run_checked([str(cli), 'simulate', '--duration', '0.01'], env, timeout=300)
     assert numba_cache(colcon_install) == cached
 

@@ -5,8 +5,8 @@ over the buffer when asked for):
 
 - severity: (max - min) / (2 mean) of the bit speed (0 for a steady bit, 1 when it stalls
   with a symmetric oscillation), :func:`severity`, also the run summary's;
-- stall fraction: share of samples with the bit speed below ``STALL_RATIO`` times the top speed
-  (the stall test of the run summary);
+- stall fraction: share of samples with the bit speed below ``STICK_RATIO`` times the top speed
+  (the stick phase, ``analysis.stick_phase``);
 - mean ROP (m/s), mean WOB (N), mean surface torque (N m);
 - mechanical specific energy (Teale 1965), Pa: the energy spent per volume of rock drilled,
   ``MSE = WOB / A + mean(w_top T_top) / (A ROP)``, means over the window, ``A`` the bit area
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drillstring_ros.analysis.stall import STALL_RATIO
+from drillstring_ros.analysis.stick_phase import sticking
 from drillstring_ros.config import Config
 from drillstring_ros.model.torsion import first_period
 from drillstring_ros.stream import Sample
@@ -113,7 +113,7 @@ class SlidingMetrics:
         times = self._times[: self._n] if self._n < self.capacity else self._times
         w = data[:, _BIT_SPEED]
         figure = severity(float(np.min(w)), float(np.max(w)), float(np.mean(w)))
-        stall = float(np.mean(w < STALL_RATIO * data[:, _TOP_SPEED]))
+        stall = float(np.mean(sticking(w, data[:, _TOP_SPEED])))
         rop = float(np.mean(data[:, _ROP]))
         wob = float(np.mean(data[:, _WOB]))
         torque = float(np.mean(data[:, _TOP_TORQUE]))

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from drillstring_ros.analysis.metrics import severity
-from drillstring_ros.analysis.stall import STALL_RATIO
+from drillstring_ros.analysis.stick_phase import sticking
 from drillstring_ros.stream import Sample
 
 
@@ -22,7 +22,7 @@ class RunSummary:
         self._bit_speed_sum = 0.0
         self._bit_speed_min = math.inf
         self._bit_speed_max = -math.inf
-        self._stalled = 0
+        self._sticking = 0
         self._off_bottom = 0
         self._on_rock_stalled = 0
         self._in_contact = 0
@@ -44,7 +44,7 @@ class RunSummary:
         self._bit_speed_sum += s.bit_speed
         self._bit_speed_min = min(self._bit_speed_min, s.bit_speed)
         self._bit_speed_max = max(self._bit_speed_max, s.bit_speed)
-        self._stalled += s.bit_speed < STALL_RATIO * s.top_speed
+        self._sticking += bool(sticking(s.bit_speed, s.top_speed))
         self._off_bottom += not s.on_bottom
         self._on_rock_stalled += s.stalled
         self._in_contact += np.count_nonzero(s.contact) > 0  # a third of the cost of .any()
@@ -71,7 +71,7 @@ class RunSummary:
             )
             if self.n
             else math.nan,
-            'stall_fraction': self._stalled / n,
+            'stall_fraction': self._sticking / n,
             'off_bottom_fraction': self._off_bottom / n,
             'bit_stalled_fraction': self._on_rock_stalled / n,
             'contact_fraction': self._in_contact / n,
@@ -94,7 +94,7 @@ def format_summary(summary: dict) -> str:
         f'mean WOB        {summary["mean_wob"] / 1e3:9.2f} kN',
         f'bit speed range {summary["bit_speed_min"]:9.3f} .. {summary["bit_speed_max"]:.3f}'
         f' rad/s  (stick-slip severity {summary["stick_slip_severity"]:.2f})',
-        f'stalled {summary["stall_fraction"] * 100:.1f} %, off bottom '
+        f'sticking {summary["stall_fraction"] * 100:.1f} %, off bottom '
         f'{summary["off_bottom_fraction"] * 100:.1f} %, held on the rock at ROP = 0 '
         f'{summary["bit_stalled_fraction"] * 100:.1f} %, wall contact '
         f'{summary["contact_fraction"] * 100:.1f} % of samples',

@@ -1,7 +1,7 @@
 """The one time loop: a simulator advanced in control periods, as a stream of samples.
 
 Every consumer of a single run (``drillstring simulate``, the stick-slip map, the sample
-recordings) iterates :func:`evolve`, and the node advances its :class:`Periods` (several
+recordings) iterates :func:`evolve`, and the node advances its :class:`SampleStream` (several
 periods per compiled call when free running), so that all of them publish the same stream: a
 sample at the start and one per control period (1 / ``publish_rate`` s of simulated time), and
 a lateral profile with the samples that reach the next multiple of 1 / ``lateral_rate`` s.
@@ -71,7 +71,7 @@ class LateralSchedule:
         return flags
 
 
-class Periods:
+class SampleStream:
     """The stream of :func:`evolve` for a consumer that asks for several control periods at a
     time: :meth:`advance` computes up to ``most`` of them in one compiled call
     (``Simulator.periods``), the lateral profiles of the samples that carry one included (only
@@ -151,7 +151,9 @@ def evolve(
     if ahead:
         if setpoint is not None or not math.isfinite(until):
             raise ValueError('ahead needs a finite until and no setpoint')
-        return _samples_ahead(Periods(sim, publish_rate, lateral_rate, profiles=profiles), until)
+        return _samples_ahead(
+            SampleStream(sim, publish_rate, lateral_rate, profiles=profiles), until
+        )
     control_steps(sim.dt, publish_rate)
     lateral = LateralSchedule(lateral_rate, publish_rate, sim.time)
     return _samples(sim, 1.0 / publish_rate, lateral, until, setpoint, profiles)
@@ -176,7 +178,7 @@ def _samples(
         yield sample, lateral(sample.time)
 
 
-def _samples_ahead(stream: Periods, until: float) -> Iterator[tuple[Sample, bool]]:
+def _samples_ahead(stream: SampleStream, until: float) -> Iterator[tuple[Sample, bool]]:
     yield stream.current()
     left = stream.periods_until(until)
     while left > 0:

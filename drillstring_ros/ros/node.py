@@ -139,7 +139,7 @@ class SimNode(Node):
         self._loop = SteppingLoop(
             sim, values, self._publish, sinks, self.get_logger(), stop, intake=self._intake
         )
-        self._loop.testbed.publish_metrics = metrics
+        self._loop.metrics.publish = metrics
         self._table.on_change = self._on_change
         self._window = DiagnosticsWindow()
         services = reliable(SERVICE_DEPTH)
@@ -172,10 +172,10 @@ class SimNode(Node):
         self._loop.update(values)
 
     def _on_command(self, msg: TopDriveCommand) -> None:
-        self._loop.testbed.speed_command(msg.speed, received(msg.header))
+        self._loop.setpoints.speed_command(msg.speed, received(msg.header))
 
     def _on_wob_command(self, msg: WobCommand) -> None:
-        self._loop.testbed.wob_command(msg.wob, received(msg.header))
+        self._loop.setpoints.wob_command(msg.wob, received(msg.header))
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response):
         pending = self._loop.request_reset()

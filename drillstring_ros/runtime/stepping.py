@@ -1,15 +1,15 @@
 """The node's stepping loop, without ROS: pacing, commands, pause, reset policy, accounting.
 
 One thread runs :meth:`SteppingLoop.run`. It advances a :class:`~drillstring_ros.dynamics.evolve.
-Periods` (the stream of ``drillstring simulate``: one sample per control period, the lateral
+SampleStream` (the stream of ``drillstring simulate``: one sample per control period, the lateral
 profile by the same schedule), hands each sample to ``publish`` and the recorders, and waits as
 the real-time factor asks; ``intake`` takes the commands received at the start of each period
 (free running: of every ``pacing.FREE_PERIODS`` periods, computed in one compiled call, whose
 samples the ``emitter`` thread publishes and records while the next call runs: the compiled
 call releases the GIL).
-Other threads (the ROS callbacks) only call the small methods ``request_reset``, ``pause``,
-``update``, ``record`` and ``snapshot``, which exchange values under a lock and never wait for
-the model. Wall time comes from ``clock`` and waits go through ``wait`` (a fake clock in tests).
+Other threads (the ROS callbacks) only call ``request_reset``, ``pause``, ``update``, ``record``,
+``snapshot`` and the command intake ``setpoints``, which exchange values under locks and never
+wait for the model. Wall time comes from ``clock``, waits go through ``wait`` (fakes in tests).
 """
 
 from __future__ import annotations
@@ -25,15 +25,16 @@ from typing import Any
 
 from drillstring_ros.analysis.summary import RunSummary
 from drillstring_ros.config import Config
-from drillstring_ros.dynamics.evolve import Periods, control_steps
+from drillstring_ros.dynamics.evolve import SampleStream, control_steps
 from drillstring_ros.dynamics.simulator import Simulator, SolverError
 from drillstring_ros.recorders.sinks import OpenSink
 from drillstring_ros.runtime.accounting import Logger, RunStats, Snapshot, Throttle
 from drillstring_ros.runtime.emitter import Emitter
+from drillstring_ros.runtime.metrics_window import MetricsWindow
 from drillstring_ros.runtime.pacing import Pacer, free_periods
 from drillstring_ros.runtime.priority import ThreadPriority
-from drillstring_ros.runtime.requests import ResetRequest, StepRequest, reset_simulator
-from drillstring_ros.runtime.testbed import Testbed
+from drillstring_ros.runtime.service_requests import ResetRequest, StepRequest, reset_simulator
+from drillstring_ros.runtime.setpoints import SetpointIntake
 from drillstring_ros.stream import Event, Sample, play, write_samples
 
 PAUSE_POLL = 0.1  # s of wall time between looks at the pause flag while paused
@@ -78,13 +79,13 @@ class SteppingLoop:
         self._values = dict(values)
         self._stats = RunStats()
         self._events: collections.deque[Event] = collections.deque()
-        self._setpoint: float | None = None
         self._paused = bool(values.get('start_paused', False))
         self._steps: StepRequest | None = None
         self._reset: ResetRequest | None = None
         self._failure: str | None = None
         self._sink_errors: dict[str, str] = {}
-        self.testbed = Testbed(self)  # WOB commands and metrics
+        self.setpoints = SetpointIntake(self.node_time, self.record, log, self.throttle)
+        self.metrics = MetricsWindow(self.record)
 
     # -- called from other threads ----------------------------------------------------------
 
@@ -145,11 +146,16 @@ class SteppingLoop:
         if self.sinks:
             self._events.append(event)
 
+    def node_time(self) -> float:
+        """Simulated time (s) of the last sample computed, monotonic across resets."""
+        with self._lock:
+            return self._stats.node_time
+
     def snapshot(self, reset_peaks: bool = False) -> Snapshot:
         """The counters and state now; ``reset_peaks`` starts new maxima of step cost and
         iterations."""
         with self._lock:
-            stats = dataclasses.replace(self._stats)
+            stats = dataclasses.replace(self._stats, **self.setpoints.counts())
             if reset_peaks:
                 self._stats.cost_max = 0.0
                 self._stats.iterations_max = 0
@@ -192,15 +198,11 @@ class SteppingLoop:
             self.exit_code = EXIT_SOLVER
         self.stop.set()
 
-    def _stream(self, values: dict[str, Any]) -> Periods:
-        self.testbed.restart(values)
-        return Periods(self.sim, values['publish_rate'], values['lateral_rate'], self._take)
-
-    def _take(self) -> float | None:
-        with self._lock:
-            setpoint, self._setpoint = self._setpoint, None
-        self.testbed.before_period()
-        return setpoint
+    def _stream(self, values: dict[str, Any]) -> SampleStream:
+        self.metrics.restart(self.config, values)
+        self.setpoints.limit(self.config.operation.max_top_speed)
+        take = functools.partial(self.setpoints.take, self.sim)
+        return SampleStream(self.sim, values['publish_rate'], values['lateral_rate'], take)
 
     def _loop(self) -> None:
         pacer = Pacer(clock=self.clock)
@@ -262,8 +264,7 @@ class SteppingLoop:
             try:
                 samples, error = stream.advance(most)
             except ValueError as exc:  # a setpoint the simulator refused; the period is redone
-                with self._lock:
-                    self._stats.rejected += 1
+                self.setpoints.speed_refused()
                 if self.throttle.ready('setpoint'):
                     self.log.warning(f'setpoint refused by the simulator: {exc}')
                 continue
@@ -335,7 +336,7 @@ class SteppingLoop:
         return report.overrun
 
     def _apply_reset(self, request: ResetRequest, values: dict[str, Any]) -> Sample:
-        """A new initial state (``requests.reset_simulator``), answered in ``request``."""
+        """A new initial state (``service_requests.reset_simulator``), answered in ``request``."""
         self.sim, self.config, sample, what = reset_simulator(self.sim, self.config, values)
         with self._lock:
             self._stats.resets += 1
@@ -361,7 +362,7 @@ class SteppingLoop:
             published.append((shifted, lateral))
         for opened in self.sinks:
             write_samples(opened.sink, published)
-        self.testbed.after_samples([sample for sample, _ in published])
+        self.metrics.add([sample for sample, _ in published])
         self._drain()
 
     def _count(self, samples: list[tuple[Sample, bool]], offset: float) -> None:

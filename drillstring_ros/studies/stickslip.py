@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drillstring_ros.analysis.stall import STALL_RATIO
+from drillstring_ros.analysis.stick_phase import sticking
 from drillstring_ros.config import Config, replace
 
 
@@ -58,7 +58,7 @@ def map_point(
         bit_speed_min=float(bit_speed.min()),
         bit_speed_max=float(bit_speed.max()),
         amplitude=float(np.ptp(bit_speed) / top_speed),
-        stall_fraction=float(np.mean(bit_speed < STALL_RATIO * top_speed)),
+        stall_fraction=float(np.mean(sticking(bit_speed, top_speed))),
         off_bottom_fraction=float(1.0 - np.mean([s.on_bottom for s in kept])),
         mean_rop=float(np.mean([s.rop for s in kept])),
     )

@@ -91,7 +91,7 @@ class Run:
             wait=self.time.wait,
             intake=intake,
         )
-        self.loop.testbed.publish_metrics = self.metrics.append
+        self.loop.metrics.publish = self.metrics.append
         self.priorities: list[tuple[float, int]] = []  # (node time, priority) of every change
         self.loop.priority = WantedPriority(self)
 
@@ -154,7 +154,7 @@ def test_free_running_computes_the_same_stream_in_calls_of_several_periods(durat
     def intake() -> None:
         seen.append(run.loop.snapshot().stats.node_time)
         if len(seen) == 3:
-            run.loop.testbed.speed_command(9.0)
+            run.loop.setpoints.speed_command(9.0)
 
     run = Run(real_time_factor=0.0, duration=duration, intake=intake)
     run.run()
@@ -297,9 +297,9 @@ def test_commands_apply_at_the_next_period_and_rejections_are_counted_and_thrott
     limit = CONFIG.operation.max_top_speed
 
     def commands() -> None:
-        run.loop.testbed.speed_command(8.0)
+        run.loop.setpoints.speed_command(8.0)
         for bad in (math.nan, math.inf, -1.0, limit + 1.0):
-            run.loop.testbed.speed_command(bad)
+            run.loop.setpoints.speed_command(bad)
 
     for k in range(1100):
         run.time.at(0.5 + 0.01 * k, commands)
@@ -323,7 +323,7 @@ def test_the_intake_runs_before_every_period_and_its_commands_apply_in_that_peri
     def intake() -> None:
         seen.append(run.loop.snapshot().stats.node_time)
         if len(seen) == 50:
-            run.loop.testbed.speed_command(9.0)
+            run.loop.setpoints.speed_command(9.0)
 
     run = Run(duration=1.0, intake=intake)
     run.run()
@@ -370,7 +370,7 @@ def test_wob_commands_apply_before_the_next_period_as_in_the_simulator():
     def commands() -> None:
         received.append(run.loop.snapshot().stats.node_time)
         for wob in (150e3, math.nan, -1.0, 1.0e9):
-            run.loop.testbed.wob_command(wob)
+            run.loop.setpoints.wob_command(wob)
 
     run.time.at(0.5, commands)
     run.run()

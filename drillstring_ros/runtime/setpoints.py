@@ -1,0 +1,104 @@
+"""The command intake of the node's stepping loop, without ROS: speed and WOB setpoints.
+
+Top-drive speed setpoints (:meth:`SetpointIntake.speed_command`) are checked at arrival and
+taken by the stepping thread before the next control period. WOB setpoints
+(:meth:`SetpointIntake.wob_command`) are queued with the node time of their arrival; before the
+next control period the stepping thread hands them, in order, to ``Simulator.set_wob_setpoint``
+(:meth:`SetpointIntake.take`), which accepts or refuses them. Every command is counted, recorded
+as received and, when refused, warned about (throttled). The intake keeps its state behind its
+own lock; the loop hands it the speed limit, the node time, the recorder and the logger.
+"""
+
+from __future__ import annotations
+
+import collections
+import threading
+from collections.abc import Callable
+
+from drillstring_ros.dynamics.simulator import Simulator
+from drillstring_ros.runtime.accounting import Logger, Throttle
+from drillstring_ros.stream import Command, Event, Header, WobCommand, command_accepted
+
+
+class SetpointIntake:
+    """Setpoints from the command topics: ``node_time()`` is the node's time (s), ``record``
+    takes the events for the recorders; :meth:`limit` sets the speed limit."""
+
+    def __init__(
+        self,
+        node_time: Callable[[], float],
+        record: Callable[[Event], None],
+        log: Logger,
+        throttle: Throttle,
+    ) -> None:
+        self.node_time = node_time
+        self.record = record
+        self.log = log
+        self.throttle = throttle
+        self._lock = threading.Lock()
+        self._max_top_speed = 0.0  # rad/s
+        self._speed: float | None = None
+        self._wobs: collections.deque[tuple[float, float, Header | None]] = collections.deque()
+        self._counts = dict.fromkeys(('accepted', 'rejected', 'wob_accepted', 'wob_rejected'), 0)
+
+    def counts(self) -> dict[str, int]:
+        """Speed and WOB commands accepted and rejected so far (the fields of ``RunStats``)."""
+        with self._lock:
+            return dict(self._counts)
+
+    def limit(self, max_top_speed: float) -> None:
+        """The largest speed setpoint accepted from now on (rad/s, operation.max_top_speed)."""
+        with self._lock:
+            self._max_top_speed = max_top_speed
+
+    def speed_command(self, speed: float, header: Header | None = None) -> None:
+        """A top-drive setpoint (rad/s), taken when ``command_accepted``; recorded with the
+        sender's ``header``."""
+        stamp = self.node_time()
+        with self._lock:
+            limit = self._max_top_speed
+            ok = command_accepted(speed, limit)
+            if ok:
+                self._speed = speed
+            self._counts['accepted' if ok else 'rejected'] += 1
+            rejected = self._counts['rejected']
+        self.record(Command(stamp, speed, ok, header))
+        if not ok and self.throttle.ready('command'):
+            self.log.warning(
+                f'top_drive/speed_cmd {speed!r} rad/s rejected: the setpoint must be finite and '
+                f'within [0, {limit}] rad/s ({rejected} rejected so far)'
+            )
+
+    def speed_refused(self) -> None:
+        """Count a taken speed setpoint the simulator refused (its limit changed since)."""
+        with self._lock:
+            self._counts['rejected'] += 1
+
+    def wob_command(self, wob: float, header: Header | None = None) -> None:
+        """A WOB setpoint (N), applied by the stepping thread before the next control period;
+        recorded with the sender's ``header``."""
+        stamp = self.node_time()
+        with self._lock:
+            self._wobs.append((stamp, wob, header))
+
+    def take(self, sim: Simulator) -> float | None:
+        """The stepping thread, before a control period: hand the queued WOB setpoints to
+        ``sim``; returns the latest speed setpoint received (None: none since the last call)."""
+        with self._lock:
+            speed, self._speed = self._speed, None
+            wobs = [self._wobs.popleft() for _ in range(len(self._wobs))]
+        for stamp, wob, header in wobs:
+            try:
+                sim.set_wob_setpoint(wob)
+                ok, reason = True, ''
+            except ValueError as exc:
+                ok, reason = False, str(exc)
+            with self._lock:
+                self._counts['wob_accepted' if ok else 'wob_rejected'] += 1
+                rejected = self._counts['wob_rejected']
+            self.record(WobCommand(stamp, wob, ok, header))
+            if not ok and self.throttle.ready('wob_command'):
+                self.log.warning(
+                    f'drawworks/wob_cmd {wob!r} N rejected: {reason} ({rejected} rejected so far)'
+                )
+        return speed

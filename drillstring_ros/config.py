@@ -15,6 +15,8 @@ from typing import Any
 
 import yaml
 
+from drillstring_ros.stream import speed_refusal
+
 INF = math.inf
 # Upper bound of the germ dispersion: sqrt((n + 1) / (n + 5)) for the n = 2 germ, below which
 # E{||G^-1||_F^2} is finite (dynamics.germ).
@@ -131,7 +133,7 @@ class Physics:
 
 @dataclass(frozen=True)
 class Operation:
-    top_speed: float = _num(-100.0, 100.0, unit='rad/s')
+    top_speed: float = _num(0.0, 100.0, unit='rad/s')
     initial_wob: float = _num(0.0, unit='N')
     initial_lateral_deflection: float = _num(0.0, unit='m')
     initial_lateral_shape: str = field(metadata={'choices': ('bow', 'lowest_mode')})
@@ -320,11 +322,8 @@ def _cross_checks(cfg: Config) -> None:
                 f'discretization.modes.{family}: {getattr(d.modes, family)} is more than the '
                 f'{limit} elastic {family} modes of a {d.elements}-element mesh'
             )
-    if abs(cfg.operation.top_speed) > cfg.operation.max_top_speed:
-        raise ConfigError(
-            f'operation.top_speed: {cfg.operation.top_speed} exceeds operation.max_top_speed '
-            f'{cfg.operation.max_top_speed} rad/s'
-        )
+    if reason := speed_refusal(cfg.operation.top_speed, cfg.operation.max_top_speed):
+        raise ConfigError(f'operation.top_speed: {reason}')
 
 
 def default_dict() -> dict:

@@ -64,15 +64,18 @@ physics:                          # switches for the terms of eq. 10 (all on = t
   bit_rock: true                  # f_br: bit-rock law (off = the bit never touches the rock)
 
 operation:
-  top_speed: 5.215                # rad/s, top-drive speed (0.83 Hz in the paper)
-  initial_wob: 100.0e+3           # N, reaction of the rock at t = 0 (f_c); sets the hook load
+  top_speed: 5.215                # rad/s, top-drive speed (0.83 Hz in the paper); in
+                                  # [0, max_top_speed]: the top drive does not reverse
+  initial_wob: 100.0e+3           # N, reaction of the rock at t = 0 (f_c); sets the hook load;
+                                  # in [0, max_wob] and below the helical buckling load
+                                  # (checked when the model is built)
   initial_lateral_deflection: 0.01  # m, peak of the initial lateral deflection (xy plane)
   initial_lateral_shape: bow      # bow: half-sine from the top to the first stabilizer (the
                                   # whole drill pipe, peak at 700 m); lowest_mode: the lowest
                                   # lateral mode, confined to the collars (dynamics/initial_state.py)
   initial_twist: false            # true: start from the static twist that carries the initial
                                   # TOB (steady drilling); false: untwisted string
-  max_top_speed: 30.0             # rad/s, largest accepted top-drive setpoint magnitude
+  max_top_speed: 30.0             # rad/s, largest accepted top-drive setpoint
   max_top_accel: 2.0              # rad/s^2, top-drive acceleration limit
   max_wob: 400.0e+3               # N, largest accepted WOB setpoint (Simulator.set_wob_setpoint;
                                   # the helical buckling load also bounds it)

@@ -10,6 +10,7 @@
   writing and keeps what it already wrote.
 - ``Published``, ``Command``, ``WobCommand``, ``Metrics``, ``Diagnostics``: the stream as values
   (``Event``), and ``play``.
+- ``speed_refusal``, ``wob_refusal``: the one acceptance rule of each command.
 """
 
 from __future__ import annotations
@@ -148,9 +149,48 @@ class Command:
     header: Header | None = None
 
 
-def command_accepted(speed: float, max_top_speed: float) -> bool:
-    """Whether a top-drive setpoint (rad/s) is taken: finite and within [0, max_top_speed]."""
-    return math.isfinite(speed) and 0.0 <= speed <= max_top_speed
+# The acceptance rules of the operator's setpoints, one place for the command topics, the Python
+# API (Simulator), the configuration (at load) and the CLI: a top-drive speed is finite and
+# within [0, operation.max_top_speed] rad/s (the top drive does not reverse: a negative speed is
+# refused everywhere); a WOB is finite, within [0, operation.max_wob] N and below the helical
+# buckling load of the bottom section. Each returns why a value is refused ('' if accepted).
+
+
+def _finite(value: object) -> bool:
+    try:
+        return math.isfinite(float(value))
+    except (TypeError, ValueError):
+        return False
+
+
+def speed_refusal(speed: float, max_top_speed: float) -> str:
+    """Why a top-drive speed setpoint (rad/s) is refused under ``max_top_speed`` (rad/s); ''
+    when accepted."""
+    if not _finite(speed):
+        return f'top-drive speed setpoint {speed!r} is not a finite number of rad/s'
+    if not 0.0 <= speed <= max_top_speed:
+        return (
+            f'top-drive speed setpoint {speed!r} rad/s is outside [0, {max_top_speed}] rad/s '
+            '(operation.max_top_speed; the top drive does not reverse)'
+        )
+    return ''
+
+
+def wob_refusal(wob: float, max_wob: float, buckling_wob: float) -> str:
+    """Why a WOB setpoint (N) is refused under ``max_wob`` (N, operation.max_wob) and the helical
+    buckling load ``buckling_wob`` (N); '' when accepted."""
+    if not _finite(wob):
+        return f'WOB setpoint {wob!r} is not a finite number of N'
+    if wob < 0.0:
+        return f'WOB setpoint {wob!r} N is negative'
+    if wob > max_wob:
+        return f'WOB setpoint {wob!r} N exceeds operation.max_wob {max_wob} N'
+    if wob >= buckling_wob:
+        return (
+            f'WOB setpoint {wob!r} N is at or above the helical buckling load '
+            f'{buckling_wob:.6g} N of the bottom section'
+        )
+    return ''
 
 
 @dataclass(frozen=True)
@@ -162,12 +202,6 @@ class WobCommand:
     wob: float
     accepted: bool
     header: Header | None = None
-
-
-def wob_accepted(wob: float, max_wob: float, buckling_wob: float) -> bool:
-    """Whether a WOB setpoint (N) is taken: finite, within [0, max_wob] and below the helical
-    buckling load ``buckling_wob`` (N)."""
-    return math.isfinite(wob) and 0.0 <= wob <= max_wob and wob < buckling_wob
 
 
 # The fields of drillstring_msgs/msg/StickSlipMetrics after the header.

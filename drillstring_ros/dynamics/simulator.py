@@ -8,7 +8,7 @@ import time as _time
 
 import numpy as np
 
-from drillstring_ros.config import Config
+from drillstring_ros.config import Config, ConfigError
 from drillstring_ros.dynamics.bit import law
 from drillstring_ros.dynamics.bit.germ import check_delta, germ_for
 from drillstring_ros.dynamics.forces.nonlinear import NonlinearForces
@@ -36,7 +36,7 @@ from drillstring_ros.dynamics.step.stages import step_workspace
 from drillstring_ros.model.assembly import unit_geometric_stiffness
 from drillstring_ros.model.dofs import TX, U, dof, field
 from drillstring_ros.model.modal import modal_analysis
-from drillstring_ros.stream import Sample
+from drillstring_ros.stream import Sample, speed_refusal, wob_refusal
 
 MAX_HALVINGS = 4
 _NO_PROFILE = np.empty(0)
@@ -83,6 +83,8 @@ class Simulator:
         self.max_top_speed = op.max_top_speed
         self.max_top_accel = op.max_top_accel
         self.buckling_wob = helical_buckling_load(model)
+        if reason := wob_refusal(op.initial_wob, op.max_wob, self.buckling_wob):
+            raise ConfigError(f'operation.initial_wob: {reason}')
         self._ops: dict[float, StepOperators] = {}
         self._operation = config.operation
         self._stiffness_wob = op.initial_wob
@@ -223,15 +225,11 @@ class Simulator:
         return self.sample()
 
     def set_setpoint(self, speed: float) -> None:
-        """Top-drive speed setpoint (rad/s); ValueError if not finite or above the limit."""
-        speed = float(speed)
-        if not math.isfinite(speed):
-            raise ValueError(f'top-drive setpoint must be finite, got {speed}')
-        if abs(speed) > self.max_top_speed:
-            raise ValueError(
-                f'top-drive setpoint {speed} rad/s exceeds max_top_speed {self.max_top_speed}'
-            )
-        self._st[slot.SETPOINT] = speed
+        """Top-drive speed setpoint (rad/s); ValueError (the reason) when ``stream.speed_refusal``
+        refuses it (not finite, negative or above max_top_speed)."""
+        if reason := speed_refusal(speed, self.max_top_speed):
+            raise ValueError(reason)
+        self._st[slot.SETPOINT] = float(speed)
 
     def set_wob_setpoint(self, wob: float) -> None:
         """WOB setpoint (N): the hook load then follows buoyed weight - drag - ``wob`` at the

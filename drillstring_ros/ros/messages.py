@@ -17,7 +17,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from drillstring_ros.analysis.metrics import StickSlipMetrics as Figures
-from drillstring_ros.messages import cdr, schemas
+from drillstring_ros.messages import schemas
+from drillstring_ros.messages.sample_messages import SampleEncoder, stamp_ns
 from drillstring_ros.ros.clock_guard import ClockGuard
 from drillstring_ros.runtime.diagnostics import Status
 from drillstring_ros.stream import Sample
@@ -38,7 +39,7 @@ def reliable(depth: int) -> QoSProfile:
 
 def stamp(t: float, origin: int = 0) -> Time:
     """A builtin_interfaces/Time for ``t`` seconds after ``origin`` (ns)."""
-    sec, nanosec = divmod(origin + round(t * 1e9), 1_000_000_000)
+    sec, nanosec = divmod(stamp_ns(t, origin), 1_000_000_000)
     return Time(sec=int(sec), nanosec=int(nanosec))
 
 
@@ -60,7 +61,7 @@ class Publishers:
         )
         self._name = node.get_fully_qualified_name()
         self._clock_topic = node.resolve_topic_name(schemas.CLOCK.node_name)
-        self._setpoint: float | None = None
+        self._encoder = SampleEncoder(origin)
 
     def topic_names(self) -> dict[str, str]:
         """The canonical name of each published topic -> its resolved name on the graph."""
@@ -78,18 +79,18 @@ class Publishers:
         """bit/state, top_drive/state, /clock (when on), top_drive/setpoint when the
         setpoint changed and, with ``lateral``, the profile at ``node_positions`` (m from the
         top); returns their stamp (ns). The messages go out as CDR (:mod:`~drillstring_ros.
-        recorders.cdr`, the bytes the MCAP recorder writes): rclpy converts no field."""
-        ns = self.origin + round(sample.time * 1e9)
-        if self.clock.on:
-            self.clock.publish(cdr.clock(ns))
-        self.bit.publish(cdr.bit_state(ns, sample))
-        self.top.publish(cdr.top_drive_state(ns, sample))
-        if self._setpoint != sample.top_setpoint:
-            self._setpoint = float(sample.top_setpoint)
-            self.setpoint.publish(cdr.SETPOINT.encode(ns, self._setpoint))
-        if lateral:
-            self.lateral.publish(cdr.lateral(ns, node_positions, sample))
-        return ns
+        messages.sample_messages`, the bytes the MCAP recorder writes): rclpy converts no field.
+        """
+        out = self._encoder.encode(sample, lateral, node_positions, self.clock.on)
+        if out.clock is not None:
+            self.clock.publish(out.clock)
+        self.bit.publish(out.bit)
+        self.top.publish(out.top)
+        if out.setpoint is not None:
+            self.setpoint.publish(out.setpoint)
+        if out.lateral is not None:
+            self.lateral.publish(out.lateral)
+        return out.ns
 
     def report(self, t: float, statuses: list[Status]) -> None:
         """One /diagnostics message stamped with simulation time ``t`` (s)."""

@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.runtime.accounting import Logger, Throttle
-from drillstring_ros.stream import Command, Event, Header, WobCommand, command_accepted
+from drillstring_ros.stream import Command, Event, Header, WobCommand, speed_refusal
 
 
 class SetpointIntake:
@@ -52,12 +52,12 @@ class SetpointIntake:
             self._max_top_speed = max_top_speed
 
     def speed_command(self, speed: float, header: Header | None = None) -> None:
-        """A top-drive setpoint (rad/s), taken when ``command_accepted``; recorded with the
-        sender's ``header``."""
+        """A top-drive setpoint (rad/s), taken unless ``stream.speed_refusal`` refuses it;
+        recorded with the sender's ``header``."""
         stamp = self.node_time()
         with self._lock:
-            limit = self._max_top_speed
-            ok = command_accepted(speed, limit)
+            reason = speed_refusal(speed, self._max_top_speed)
+            ok = not reason
             if ok:
                 self._speed = speed
             self._counts['accepted' if ok else 'rejected'] += 1
@@ -65,8 +65,7 @@ class SetpointIntake:
         self.record(Command(stamp, speed, ok, header))
         if not ok and self.throttle.ready('command'):
             self.log.warning(
-                f'top_drive/speed_cmd {speed!r} rad/s rejected: the setpoint must be finite and '
-                f'within [0, {limit}] rad/s ({rejected} rejected so far)'
+                f'top_drive/speed_cmd rejected: {reason} ({rejected} rejected so far)'
             )
 
     def speed_refused(self) -> None:
@@ -99,6 +98,6 @@ class SetpointIntake:
             self.record(WobCommand(stamp, wob, ok, header))
             if not ok and self.throttle.ready('wob_command'):
                 self.log.warning(
-                    f'drawworks/wob_cmd {wob!r} N rejected: {reason} ({rejected} rejected so far)'
+                    f'drawworks/wob_cmd rejected: {reason} ({rejected} rejected so far)'
                 )
         return speed

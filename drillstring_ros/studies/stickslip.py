@@ -43,7 +43,7 @@ def map_point(
         operation={
             'initial_wob': wob,
             'top_speed': top_speed,
-            'max_top_speed': max(config.operation.max_top_speed, abs(top_speed)),
+            'max_top_speed': max(config.operation.max_top_speed, top_speed),
         },
     )
     kept = [

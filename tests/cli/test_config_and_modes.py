@@ -39,6 +39,11 @@ BAD = {
         'discretization: {modes: {torsional: 57}}\n',
         'discretization.modes.torsional',
     ),
+    'negative top speed': ('operation: {top_speed: -1.0}\n', 'operation.top_speed'),
+    'top speed above the limit': (
+        'operation: {top_speed: 12.0, max_top_speed: 10.0}\n',
+        'operation.top_speed',
+    ),
 }
 
 

@@ -34,8 +34,8 @@ RECORDING_AND_PLOTTING = {'rerun', 'mcap', 'mcap_ros2', 'matplotlib', 'dask', 'd
 _CORE = {'version', 'config', 'stream'}
 ALLOWED = {
     'version': set(),
-    'config': set(),
     'stream': set(),
+    'config': {'stream'},  # the setpoint acceptance rules, checked at load
     'model': {'config'},
     'analysis': _CORE | {'model'},
     'messages': _CORE,

@@ -1,11 +1,10 @@
-"""The WOB command's bounds: the helical buckling load of the bottom section and the checks of a
-WOB setpoint (no ROS)."""
+"""The WOB command's bound: the helical buckling load of the bottom section, and a WOB setpoint
+checked by the one WOB rule (``stream.wob_refusal``; no ROS)."""
 
 from __future__ import annotations
 
-import math
-
 from drillstring_ros.model.assembly import FEModel
+from drillstring_ros.stream import wob_refusal
 
 HELICAL_BUCKLING = 5.55  # F_hel / (E I w^2)^(1/3) in a vertical well (Wu & Juvkam-Wold)
 
@@ -18,18 +17,9 @@ def helical_buckling_load(model: FEModel) -> float:
 
 
 def checked_wob_setpoint(wob: float, max_wob: float, buckling: float) -> float:
-    """``wob`` (N) as a float; ValueError if not finite, negative, above ``max_wob`` (N,
-    operation.max_wob) or at or above ``buckling`` (N, the helical buckling load)."""
-    wob = float(wob)
-    if not math.isfinite(wob):
-        raise ValueError(f'WOB setpoint must be finite, got {wob}')
-    if wob < 0.0:
-        raise ValueError(f'WOB setpoint must not be negative, got {wob} N')
-    if wob > max_wob:
-        raise ValueError(f'WOB setpoint {wob} N exceeds operation.max_wob {max_wob} N')
-    if wob >= buckling:
-        raise ValueError(
-            f'WOB setpoint {wob} N is at or above the helical buckling load {buckling:.6g} N '
-            'of the bottom section'
-        )
-    return wob
+    """``wob`` (N) as a float; ValueError (the reason) when ``stream.wob_refusal`` refuses it
+    under ``max_wob`` (N, operation.max_wob) and ``buckling`` (N, the helical buckling load)."""
+    reason = wob_refusal(wob, max_wob, buckling)
+    if reason:
+        raise ValueError(reason)
+    return float(wob)

@@ -34,6 +34,7 @@ from mcap_ros2._dynamic import serialize_dynamic
 
 from drillstring_ros.messages import cdr, views
 from drillstring_ros.messages import schemas as sc
+from drillstring_ros.messages.sample_messages import SampleEncoder
 from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.recorders.mcap.index import PackedChunkIndexes
 from drillstring_ros.recorders.mcap.writer import ChunkWriter
@@ -63,11 +64,6 @@ def qos_yaml(topic: sc.Topic) -> str:
         'avoid_ros_namespace_conventions': False,
     }
     return yaml.safe_dump([profile], sort_keys=False).rstrip('\n')
-
-
-def stamp_ns(t: float) -> int:
-    """Simulation time (s) as integer ns."""
-    return int(round(t * 1e9))
 
 
 def ros_time(ns: int) -> dict:
@@ -113,7 +109,7 @@ class McapSink(GuardedSink):
         self._channels: dict[str, int] = {}
         self._encoders: dict[str, object] = {}
         self._last_flush = 0.0
-        self._setpoint: float | None = None
+        self._encoder = SampleEncoder()
         self._info: RunInfo | None = None
         self._markers: cdr.Markers | None = None
 
@@ -135,6 +131,7 @@ class McapSink(GuardedSink):
     @opening
     def _start(self, info: RunInfo) -> None:
         self._info = info
+        self._encoder = SampleEncoder(info.stamp_origin)
         self._markers = cdr.Markers(info.node_x, info.borehole_radius)
         self.output.truncate()
         self._file = os.fdopen(os.dup(self.output.fd), 'wb')  # closed in close()
@@ -160,20 +157,21 @@ class McapSink(GuardedSink):
 
     @guarded
     def write(self, sample: Sample, lateral: bool) -> None:
-        """Record one published sample: bit and top-drive state (+ lateral, clock, setpoint)."""
-        ns = self._ns(sample.time)
-        self._put(sc.BIT_STATE, ns, cdr.bit_state(ns, sample))
-        self._put(sc.TOP_DRIVE_STATE, ns, cdr.top_drive_state(ns, sample))
-        if lateral:
-            self._put(sc.LATERAL, ns, cdr.lateral(ns, self._info.node_x, sample))
+        """Record one published sample: its messages (:mod:`~drillstring_ros.messages.
+        sample_messages`) and, with a lateral profile, the string's shape."""
+        out = self._encoder.encode(sample, lateral, self._info.node_x, self.clock)
+        ns = out.ns
+        self._put(sc.BIT_STATE, ns, out.bit)
+        self._put(sc.TOP_DRIVE_STATE, ns, out.top)
+        if out.lateral is not None:
+            self._put(sc.LATERAL, ns, out.lateral)
             if sc.SHAPE.name in self._channels:
                 shape = self._markers.encode(ns, sample.lateral_y, sample.lateral_z)
                 self._put(sc.SHAPE, ns, shape)
-        if self._setpoint != sample.top_setpoint:
-            self._setpoint = float(sample.top_setpoint)
-            self._put(sc.SETPOINT, ns, cdr.SETPOINT.encode(ns, self._setpoint))
-        if self.clock:
-            self._put(sc.CLOCK, ns, cdr.clock(ns))
+        if out.setpoint is not None:
+            self._put(sc.SETPOINT, ns, out.setpoint)
+        if out.clock is not None:
+            self._put(sc.CLOCK, ns, out.clock)
 
     @guarded
     def command(
@@ -237,7 +235,7 @@ class McapSink(GuardedSink):
 
     def _ns(self, t: float) -> int:
         """The stamp (ns) of simulation time ``t`` (s)."""
-        return self._info.stamp_origin + stamp_ns(t)
+        return self._encoder.ns(t)
 
     def _encode(self, topic: sc.Topic, ns: int, message: dict) -> None:
         self._put(topic, ns, self._encoders[topic.name](message))

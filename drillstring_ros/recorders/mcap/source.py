@@ -33,8 +33,8 @@ from drillstring_ros.stream import (
     RunInfo,
     Sample,
     WobCommand,
-    command_accepted,
-    wob_accepted,
+    speed_refusal,
+    wob_refusal,
 )
 from drillstring_ros.version import __version__
 
@@ -157,14 +157,14 @@ class McapSource:
             elif topic == sc.SPEED_CMD.name:
                 speed = float(msg.speed)
                 frame = msg.header.frame_id
-                accepted = frame != sc.FRAME_REJECTED and command_accepted(speed, limit)
+                accepted = frame != sc.FRAME_REJECTED and not speed_refusal(speed, limit)
                 if accepted and not recorded_setpoint:
                     setpoint = speed
                 sent = Header(msg.header.stamp.sec, msg.header.stamp.nanosec, frame)
                 yield Command(ns * 1e-9, speed, accepted, sent)
             elif topic == sc.WOB_CMD.name:
                 wob, frame = float(msg.wob), msg.header.frame_id
-                accepted = frame != sc.FRAME_WOB_REJECTED and wob_accepted(
+                accepted = frame != sc.FRAME_WOB_REJECTED and not wob_refusal(
                     wob, max_wob, self.info.buckling_wob
                 )
                 sent = Header(msg.header.stamp.sec, msg.header.stamp.nanosec, frame)

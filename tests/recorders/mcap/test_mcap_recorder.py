@@ -593,7 +593,7 @@ def test_replayed_wob_commands_are_accepted_by_the_node_rule(tmp_path):
     """Received WOB commands keep the sender's header; the replay tells the refused ones by the
     recorded bounds (operation.max_wob and the buckling load in the metadata)."""
     from drillstring_ros.recorders.mcap.source import McapSource
-    from drillstring_ros.stream import Header, WobCommand, wob_accepted
+    from drillstring_ros.stream import Header, WobCommand, wob_refusal
 
     info = dataclasses.replace(
         syn.run_info(), config={'operation': {'max_wob': 2.5e5}}, buckling_wob=2.0e5
@@ -606,7 +606,7 @@ def test_replayed_wob_commands_are_accepted_by_the_node_rule(tmp_path):
         WobCommand(0.02, math.nan, False, sent),
         WobCommand(0.02, -1.0, False),  # scripted: recorded in frame drawworks/rejected
     ]
-    assert [wob_accepted(w.wob, 2.5e5, 2.0e5) for w in wobs] == [w.accepted for w in wobs]
+    assert [not wob_refusal(w.wob, 2.5e5, 2.0e5) for w in wobs] == [w.accepted for w in wobs]
     samples = [Published(syn.sample_at(t, info, syn.TOP_SPEED), False) for t in (0.01, 0.02)]
     path = tmp_path / 'wob.mcap'
     sink = McapSink(path)

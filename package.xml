@@ -20,8 +20,9 @@
   <depend>drillstring_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>visualization_msgs</depend>
-  <!-- /tf_static (ros/views.py); imported only when installed: no wheel on PyPI -->
+  <!-- no wheel on PyPI: make setup builds both from interfaces/ into the venv -->
   <depend>tf2_msgs</depend>
+  <depend>simulation_interfaces</depend>
 
   <!-- launch/*.launch.py -->
   <exec_depend>ament_index_python</exec_depend>

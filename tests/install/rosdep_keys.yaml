@@ -64,6 +64,8 @@ keys:
     jazzy: rosidl_defaults
   rosidl_default_runtime:
     jazzy: rosidl_defaults
+  simulation_interfaces:
+    jazzy: simulation_interfaces
   std_msgs:
     jazzy: common_interfaces
   std_srvs:

@@ -126,3 +126,12 @@ def test_the_colcon_built_sim_starts_the_node(
     )
     assert wait_for_node(NODE_NAME, timeout=60.0, env=env), process.output()
     assert process.stop(timeout=20.0) == 0, process.output()
+
+
+def test_colcon_skips_the_upstream_copies(ros_env) -> None:
+    """interfaces/COLCON_IGNORE: searched for packages below the repository's folders, colcon
+    finds drillstring_msgs and not the copies of tf2_msgs and simulation_interfaces (on a ROS
+    install those come from rosdep)."""
+    argv = ['colcon', 'list', '--names-only', '--base-paths', 'interfaces', 'msg_defs']
+    output = run_command(argv, ros_env, 120, cwd=REPO)
+    assert output.split() == ['drillstring_msgs'], output

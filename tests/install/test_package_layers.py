@@ -28,6 +28,8 @@ ROS_MODULES = {
     'visualization_msgs',
     'nav_msgs',
     'tf2_msgs',
+    'simulation_interfaces',
+    'action_msgs',
 }
 RECORDING_AND_PLOTTING = {'rerun', 'mcap', 'mcap_ros2', 'matplotlib', 'dask', 'distributed'}
 # The package's own layers each folder may import (besides itself), bottom to top.
@@ -43,8 +45,7 @@ ALLOWED = {
     'controllers': _CORE | {'model', 'analysis'},
     'studies': _CORE | {'model', 'analysis', 'dynamics', 'controllers'},
     'recorders': _CORE | {'messages'},
-    'runtime': _CORE
-    | {'model', 'analysis', 'dynamics', 'controllers', 'messages', 'recorders'},
+    'runtime': _CORE | {'model', 'analysis', 'dynamics', 'controllers', 'messages', 'recorders'},
     'ros': _CORE
     | {'model', 'analysis', 'dynamics', 'controllers', 'messages', 'recorders', 'runtime'},
     'commands': _CORE
@@ -92,8 +93,16 @@ def test_the_package_has_about_ten_entries_each_a_concept() -> None:
     )
     assert len(entries) <= 16, entries
     for folder in (
-        'model', 'analysis', 'dynamics', 'controllers', 'studies', 'messages', 'recorders',
-        'runtime', 'ros', 'commands',
+        'model',
+        'analysis',
+        'dynamics',
+        'controllers',
+        'studies',
+        'messages',
+        'recorders',
+        'runtime',
+        'ros',
+        'commands',
     ):
         assert (PACKAGE / folder / '__init__.py').is_file(), folder
 

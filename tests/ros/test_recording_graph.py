@@ -14,7 +14,7 @@ import pytest
 
 pytest.importorskip('rclpy')
 pytest.importorskip('drillstring_msgs')
-pytest.importorskip('tf2_msgs', reason='make test-msgs builds tf2_msgs for the tests')
+pytest.importorskip('tf2_msgs', reason='make setup builds tf2_msgs (interfaces/)')
 
 from builtin_interfaces.msg import Time  # noqa: E402
 from drillstring_msgs.msg import TopDriveCommand, WobCommand  # noqa: E402

@@ -82,7 +82,7 @@ def rotate(q: list[float], v: np.ndarray) -> np.ndarray:
 
 
 def test_tf_static_and_markers_from_a_subscriber_process(ros_env, installed_package):
-    pytest.importorskip('tf2_msgs', reason='make test-msgs builds tf2_msgs for the tests')
+    pytest.importorskip('tf2_msgs', reason='make setup builds tf2_msgs (interfaces/)')
     sim = SimProcess(
         sim_command(installed_package),
         ros_env,

@@ -575,7 +575,7 @@ def test_rclpy_deserializes_every_message(tmp_path):
     from drillstring_ros.ros.messages import stamp
     from drillstring_ros.ros.views import static_transforms
 
-    tf2 = pytest.importorskip('tf2_msgs.msg', reason='make test-msgs builds tf2_msgs')
+    tf2 = pytest.importorskip('tf2_msgs.msg', reason='make setup builds tf2_msgs (interfaces/)')
 
     def received(msg):
         return serialization.deserialize_message(serialization.serialize_message(msg), type(msg))

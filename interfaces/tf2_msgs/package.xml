@@ -2,8 +2,8 @@
 <package format="3">
   <name>tf2_msgs</name>
   <version>0.39.1</version>
-  <description>tf2_msgs/TFMessage built for the drillstring_ros tests only.</description>
-  <maintainer email="none@example.com">drillstring_ros tests</maintainer>
+  <description>tf2_msgs/TFMessage for the drillstring_ros venv (a ROS 2 install has the real package).</description>
+  <maintainer email="none@example.com">drillstring_ros</maintainer>
   <license>BSD</license>
 
   <buildtool_depend>ament_cmake</buildtool_depend>

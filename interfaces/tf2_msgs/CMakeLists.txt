@@ -1,5 +1,5 @@
-# tf2_msgs/TFMessage for the tests only (ros2/geometry2 0.39.1, tf2_msgs/msg/TFMessage.msg): no
-# wheel of it exists on PyPI; a ROS 2 install has the real package. Never installed by setup.
+# tf2_msgs/TFMessage (ros2/geometry2 0.39.1, tf2_msgs/msg/TFMessage.msg, unchanged): no wheel of
+# it exists on PyPI. make setup builds it into the venv; a ROS 2 install has the real package.
 cmake_minimum_required(VERSION 3.14)
 project(tf2_msgs)
 

@@ -20,6 +20,10 @@
     max_top_accel: 2.0        # rad/s^2, operation.max_top_accel (applies at the next ~/reset)
     publish_clock: true
     start_paused: false       # read-only, true = nothing published before ~/pause false or ~/step
+    reset_germ: 'next'        # a reset of the state: next (next realization) | same (the run again)
+    lockstep: false           # read-only, true = wait for the controllers' answers each period
+    lockstep_topics: 'top_drive/speed_cmd'  # read-only, comma-separated command topics awaited
+    lockstep_timeout: 1.0     # wall s lock-step waits for an answer, then goes on (counted)
     stamp_origin: 'zero'      # read-only: zero (stamps from 0) | wall (from the wall-clock start)
     mcap_path: ''             # read-only, '' = no MCAP
     rerun: 'off'              # read-only: off | save | spawn | connect

@@ -6,11 +6,10 @@ control period (:mod:`~drillstring_ros.ros.intake`: no executor serves them) and
 samples and, about once a second, the diagnostics, so a busy client costs no executor work and
 no other thread takes the GIL for it. The services and parameters run in a single-threaded
 executor spinning on a thread of its own; its callbacks only hand small values to the loop and
-never wait for the model. ``~/reset`` waits until the loop has applied the reset (about a
-millisecond for a new realization, seconds for a new configuration), so it has a
-single-threaded executor and a thread of its own: the other callbacks go on meanwhile.
-``~/step`` (N control periods while paused) waits the same way in the same group. See
-docs/node.md.
+never wait for the model. The simulator control (:mod:`~drillstring_ros.ros.sim_control`:
+simulation_interfaces, ``~/pause``, ``~/reset``, ``~/step``) waits for resets and steps, so
+its callbacks have a multi-threaded executor of their own: the other callbacks go on
+meanwhile. See docs/node.md.
 """
 
 from __future__ import annotations
@@ -28,12 +27,10 @@ from typing import Any, NoReturn
 
 import rclpy
 from drillstring_msgs.msg import TopDriveCommand, WobCommand
-from drillstring_msgs.srv import Step
-from rclpy.callback_groups import CallbackGroup, MutuallyExclusiveCallbackGroup
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.callback_groups import CallbackGroup
+from rclpy.executors import Executor, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from std_srvs.srv import SetBool, Trigger
 
 from drillstring_ros.config import ConfigError
 from drillstring_ros.dynamics.evolve import run_info, single_thread_blas
@@ -52,15 +49,17 @@ from drillstring_ros.ros.messages import (
     stamp,
 )
 from drillstring_ros.ros.parameters import ParameterTable, StartupError
+from drillstring_ros.ros.sim_control import SimControl
 from drillstring_ros.ros.views import Views
 from drillstring_ros.runtime.diagnostics import DiagnosticsWindow, flatten, summary_text
 from drillstring_ros.runtime.options import build_config
+from drillstring_ros.runtime.sim_states import SimulationStates
 from drillstring_ros.runtime.stepping import SteppingLoop
 from drillstring_ros.runtime.transport import udp_only
 from drillstring_ros.stream import Diagnostics, Header, Sample
 
 NODE_NAME = 'drillstring_sim'
-RESET_TIMEOUT = 120.0  # s a ~/reset or ~/step call waits for the stepping thread
+CONTROL_THREADS = 4  # threads of the simulator control's executor
 EXIT_STARTUP = 2
 FLUSH_TIMEOUT = 1.0  # s the last messages wait for the subscribers' acknowledgements
 # The executor thread gives the GIL back to the stepping thread within this (s; Python: 5 ms).
@@ -68,13 +67,13 @@ SWITCH_INTERVAL = 0.0005
 DIAGNOSTICS_PERIOD = 1.0  # s of wall time between /diagnostics reports
 
 
-class GroupExecutor(SingleThreadedExecutor):
-    """A single-threaded executor of the callbacks of ``groups`` only (``others``: of every other
-    group). A node belongs to one executor (``add_node``); a second one serves a group of it
-    beside the first (``serve``), so that a waiting callback blocks only its own executor."""
+class Grouped(Executor):
+    """An executor of the callbacks of ``groups`` only (``others``: of every other group). A
+    node belongs to one executor (``add_node``); a second one serves a group of it beside the
+    first (``serve``), so that a waiting callback blocks only its own executor."""
 
-    def __init__(self, groups: tuple[CallbackGroup, ...], others: bool = False) -> None:
-        super().__init__()
+    def __init__(self, groups: tuple[CallbackGroup, ...], others: bool = False, **kw) -> None:
+        super().__init__(**kw)
         self._groups = groups
         self._others = others
         self._served: list[Node] = []
@@ -91,6 +90,14 @@ class GroupExecutor(SingleThreadedExecutor):
         return mine and super().can_execute(entity)
 
 
+class GroupExecutor(Grouped, SingleThreadedExecutor):
+    """A single-threaded :class:`Grouped` executor."""
+
+
+class ThreadedGroupExecutor(Grouped, MultiThreadedExecutor):
+    """A multi-threaded :class:`Grouped` executor (``num_threads``)."""
+
+
 class SimNode(Node):
     """The ``drillstring_sim`` node (see the module docstring and docs/node.md)."""
 
@@ -102,6 +109,7 @@ class SimNode(Node):
         compile_if_uncached(config, self.get_logger().info)  # colcon installs: the first start
         sim = Simulator(config, seed=values['seed'])
         origin = time.time_ns() if values['stamp_origin'] == 'wall' else 0
+        self._origin = origin
         self._out = Publishers(self, origin)
         self._out.clock.set(values['publish_clock'])
         self._views = Views(self, stamp(0.0, origin), float(sim.node_positions[-1]))
@@ -142,19 +150,7 @@ class SimNode(Node):
         self._loop.testbed.publish_metrics = metrics
         self._table.on_change = self._on_change
         self._window = DiagnosticsWindow()
-        services = reliable(SERVICE_DEPTH)
-        self.reset_group = MutuallyExclusiveCallbackGroup()
-        self.create_service(
-            Trigger,
-            '~/reset',
-            self._on_reset,
-            qos_profile=services,
-            callback_group=self.reset_group,
-        )
-        self.create_service(SetBool, '~/pause', self._on_pause, qos_profile=services)
-        self.create_service(
-            Step, '~/step', self._on_step, qos_profile=services, callback_group=self.reset_group
-        )
+        self.control = SimControl(self, SimulationStates(self._loop), reliable(SERVICE_DEPTH))
         self._reporting = threading.Lock()
         self._next_report = time.monotonic() + DIAGNOSTICS_PERIOD
         self._thread = threading.Thread(target=self._loop.run, name='drillstring_sim_step')
@@ -173,32 +169,17 @@ class SimNode(Node):
 
     def _on_command(self, msg: TopDriveCommand) -> None:
         self._loop.testbed.speed_command(msg.speed, received(msg.header))
+        self._answer(schemas.SPEED_CMD.node_name, msg.header)
 
     def _on_wob_command(self, msg: WobCommand) -> None:
         self._loop.testbed.wob_command(msg.wob, received(msg.header))
+        self._answer(schemas.WOB_CMD.node_name, msg.header)
 
-    def _on_reset(self, request: Trigger.Request, response: Trigger.Response):
-        pending = self._loop.request_reset()
-        if not pending.done.wait(RESET_TIMEOUT):
-            pending.message = f'the reset did not complete within {RESET_TIMEOUT} s'
-        response.success = pending.ok
-        response.message = pending.message
-        return response
-
-    def _on_step(self, request: Step.Request, response: Step.Response):
-        pending = self._loop.step(int(request.periods))
-        if not pending.done.wait(RESET_TIMEOUT):
-            pending.message = f'the step did not complete within {RESET_TIMEOUT} s'
-        response.success = pending.ok
-        response.message = pending.message
-        response.sim_time = self._loop.snapshot().stats.node_time
-        return response
-
-    def _on_pause(self, request: SetBool.Request, response: SetBool.Response):
-        response.success = True
-        response.message = self._loop.pause(bool(request.data))
-        self.get_logger().info(response.message)
-        return response
+    def _answer(self, topic: str, header) -> None:
+        """Lock-step: a command on ``topic`` answers the states up to its stamp."""
+        if self._loop.lockstep is not None:
+            ns = header.stamp.sec * 1_000_000_000 + header.stamp.nanosec - self._origin
+            self._loop.lockstep.delivered(topic, ns * 1e-9)
 
     def _intake(self) -> None:
         """The stepping thread before each control period (and while paused): take the commands
@@ -215,6 +196,8 @@ class SimNode(Node):
             snap = loop.snapshot(reset_peaks=True)
             statuses = self._window.report(snap, loop.sinks, loop.sink_errors)
             statuses.append(self._out.clock.status())
+            if loop.lockstep is not None:
+                statuses.append(loop.lockstep.status())
             self._out.report(snap.stats.node_time, statuses)
             loop.record(Diagnostics(snap.stats.node_time, flatten(statuses)))
 
@@ -300,9 +283,9 @@ def run(argv: list[str] | None = None) -> int:
         except (StartupError, ConfigError) as exc:
             print(f'{NODE_NAME}: {exc}', file=sys.stderr)
             return EXIT_STARTUP
-        resets = GroupExecutor((node.reset_group,))
+        resets = ThreadedGroupExecutor((node.control.group,), num_threads=CONTROL_THREADS)
         # the command topics are served by no executor: the stepping thread takes them
-        others = GroupExecutor((node.reset_group, node.intake.group), others=True)
+        others = GroupExecutor((node.control.group, node.intake.group), others=True)
         others.add_node(node)
         resets.serve(node)
         # The objects of start-up (numba, scipy, the model: ~130 000) are kept out of the
@@ -311,7 +294,7 @@ def run(argv: list[str] | None = None) -> int:
         gc.freeze()
         spinners = [
             threading.Thread(target=node.spin, args=(e,), name=f'drillstring_sim_{n}', daemon=True)
-            for e, n in ((others, 'ros'), (resets, 'reset'))
+            for e, n in ((others, 'ros'), (resets, 'control'))
         ]
         node.start()
         for spinner in spinners:

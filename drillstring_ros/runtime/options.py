@@ -15,9 +15,11 @@ from dataclasses import dataclass
 from typing import Any
 
 from drillstring_ros.config import DELTA_MAX, Config, ConfigError, load_config
+from drillstring_ros.runtime.lockstep import topic_list
 
 RERUN_MODES = ('off', 'save', 'spawn', 'connect')
 STAMP_ORIGINS = ('zero', 'wall')
+RESET_GERMS = ('next', 'same')
 
 # When a change takes effect.
 NOW = 'now'
@@ -165,6 +167,39 @@ SPECS: tuple[ParamSpec, ...] = (
         applies=START,
     ),
     ParamSpec(
+        'reset_germ',
+        str,
+        'next',
+        'What a reset of the state does to the random germ: next (the next realization of the '
+        'seed, a new run) or same (the realization in use: the run again).',
+        choices=RESET_GERMS,
+    ),
+    ParamSpec(
+        'lockstep',
+        bool,
+        False,
+        'Lock-step: compute control period k+1 only once every topic of lockstep_topics '
+        'delivered a message stamped at least the stamp of the state of period k.',
+        applies=START,
+    ),
+    ParamSpec(
+        'lockstep_topics',
+        str,
+        'top_drive/speed_cmd',
+        'The command topics lock-step waits for, comma-separated (top_drive/speed_cmd, '
+        'drawworks/wob_cmd).',
+        applies=START,
+    ),
+    ParamSpec(
+        'lockstep_timeout',
+        float,
+        1.0,
+        'Wall-clock s lock-step waits for the answers to a state before it goes on with the '
+        'last commands (logged, counted on /diagnostics).',
+        0.001,
+        3600.0,
+    ),
+    ParamSpec(
         'stamp_origin',
         str,
         'zero',
@@ -286,6 +321,7 @@ def check(values: dict[str, Any], config: bool = True) -> None:
     check_rates(values['publish_rate'], values['lateral_rate'], values['dt'])
     if values['rerun'] == 'save' and not values['rrd_path']:
         raise ValueError("rerun: 'save' needs rrd_path")
+    topic_list(values['lockstep_topics'])
     if config:
         try:
             build_config(values)

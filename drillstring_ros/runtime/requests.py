@@ -1,5 +1,5 @@
-"""The service calls the stepping loop answers from its own thread (``~/reset`` and
-``~/step``) and the reset policy."""
+"""The service calls the stepping loop answers from its own thread (resets and steps) and the
+reset policy."""
 
 from __future__ import annotations
 
@@ -12,11 +12,17 @@ from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.runtime.options import build_config
 from drillstring_ros.stream import Sample
 
+MAX_STEP_PERIODS = 1_000_000  # control periods one step request may ask for (10^4 s at 100 Hz)
+
 
 @dataclasses.dataclass
 class ResetRequest:
-    """A ``~/reset`` call: ``done`` is set when ``ok`` and ``message`` hold the answer."""
+    """A reset: ``state`` back to the initial state (the germ as parameter ``reset_germ``
+    says), ``time`` back to node time 0; ``done`` is set when ``ok`` and ``message`` hold the
+    answer."""
 
+    state: bool = True
+    time: bool = False
     done: threading.Event = dataclasses.field(default_factory=threading.Event)
     ok: bool = False
     message: str = 'the simulation has stopped'
@@ -34,10 +40,11 @@ class StepRequest:
 
 
 def reset_simulator(
-    sim: Simulator, config: Config, values: dict[str, Any]
+    sim: Simulator, config: Config, values: dict[str, Any], same_germ: bool = False
 ) -> tuple[Simulator, Config, Sample, str]:
     """The reset policy: a new germ on the kept model when only the seed, the realization or
-    delta change, a new simulator when the rest of the configuration ``values`` give does.
+    delta change, a new simulator when the rest of the configuration ``values`` give does;
+    otherwise the next realization of the germ (``same_germ``: the one in use).
     Returns (simulator, configuration, initial sample, what changed)."""
     new_config = build_config(values)
     old, new = config_to_dict(config), config_to_dict(new_config)
@@ -53,7 +60,8 @@ def reset_simulator(
     elif seed != sim.seed:
         sample, what = sim.reset(seed=seed, realization=0), f'seed {seed}'
     else:
-        sample, what = sim.reset(realization=sim.realization + 1), 'same configuration'
+        step = 0 if same_germ else 1
+        sample, what = sim.reset(realization=sim.realization + step), 'same configuration'
     if delta > 0:
         what += f', realization {sim.realization} (delta {delta:g})'
     return sim, new_config, sample, what

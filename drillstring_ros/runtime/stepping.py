@@ -30,6 +30,8 @@ from drillstring_ros.dynamics.simulator import Simulator, SolverError
 from drillstring_ros.recorders.sinks import OpenSink
 from drillstring_ros.runtime.accounting import Logger, RunStats, Snapshot, Throttle
 from drillstring_ros.runtime.emitter import Emitter
+from drillstring_ros.runtime.lockstep import Lockstep, topic_list
+from drillstring_ros.runtime.loop_requests import LoopRequests
 from drillstring_ros.runtime.pacing import Pacer, free_periods
 from drillstring_ros.runtime.priority import ThreadPriority
 from drillstring_ros.runtime.requests import ResetRequest, StepRequest, reset_simulator
@@ -40,7 +42,7 @@ PAUSE_POLL = 0.1  # s of wall time between looks at the pause flag while paused
 EXIT_OK, EXIT_SOLVER = 0, 1
 
 
-class SteppingLoop:
+class SteppingLoop(LoopRequests):
     """The simulator of a node run: see the module docstring. ``values`` are the parameter
     values (:mod:`drillstring_ros.runtime.options`); ``publish(sample, lateral)`` gets every
     sample, stamped with the node's time (monotonic across resets)."""
@@ -85,54 +87,13 @@ class SteppingLoop:
         self._failure: str | None = None
         self._sink_errors: dict[str, str] = {}
         self.testbed = Testbed(self)  # WOB commands and metrics
+        self.lockstep = (
+            Lockstep(topic_list(values['lockstep_topics']), values['lockstep_timeout'], clock)
+            if values.get('lockstep')
+            else None
+        )
 
     # -- called from other threads ----------------------------------------------------------
-
-    def request_reset(self) -> ResetRequest:
-        """Queue a reset; its ``done`` is set once the stepping thread has applied it."""
-        request = ResetRequest()
-        with self._lock:
-            if self._failure is None and not self.stop.is_set():
-                self._reset = request
-            else:
-                request.done.set()
-        self.wake.set()
-        return request
-
-    def pause(self, on: bool) -> str:
-        """Pause or resume the stepping; the answer names the state and the time (s)."""
-        with self._lock:
-            was, self._paused = self._paused, on
-            t = self._stats.node_time
-            step = None if on else self._steps
-            self._steps = None if step else self._steps
-        if step is not None:
-            self._end_step(step, f'resumed at t = {t:.3f} s before the last of the periods')
-        self.wake.set()
-        word = 'paused' if on else 'running'
-        return f'{"already " if was == on else ""}{word} at t = {t:.3f} s'
-
-    def step(self, periods: int) -> StepRequest:
-        """Run ``periods`` control periods while paused, unpaced; the request's ``done`` is set
-        once they ran. Refused (done at once) unless paused or while another step runs."""
-        request = StepRequest(periods)
-        queued = False
-        with self._lock:
-            if self._failure is not None or self.stop.is_set():
-                pass
-            elif not self._paused:
-                request.message = 'not paused: ~/step runs control periods while paused'
-            elif self._steps is not None:
-                request.message = 'a step is running'
-            elif periods <= 0:
-                request.ok, request.message = True, f'at t = {self._stats.node_time:.3f} s'
-            else:
-                self._steps, queued = request, True
-        if queued:
-            self.wake.set()
-        else:
-            request.done.set()
-        return request
 
     def update(self, values: dict[str, Any]) -> None:
         """New parameter values (those that apply now do at the next control period)."""
@@ -227,10 +188,12 @@ class SteppingLoop:
             rtf = values['real_time_factor']
             key = (values['publish_rate'], values['lateral_rate'])
             free = rtf == 0.0 and request is None and not paused and key == stream_key
+            free &= self.lockstep is None
             if not free:  # the samples of the last free-running call are out (module docstring)
                 self.emitter.settle()
                 self._drain()
-            self.priority.want(values['thread_priority'] if rtf > 0.0 and not behind else 0)
+            pacing = rtf > 0.0 and not behind and step is None  # never while stepping flat out
+            self.priority.want(values['thread_priority'] if pacing else 0)
             if request is not None:
                 before, began = self._stats.node_time, self.clock()
                 try:
@@ -238,11 +201,15 @@ class SteppingLoop:
                 finally:
                     request.done.set()
                 offset = before + 1.0 / values['publish_rate'] - sample.time
+                if request.time:  # node time 0 at the state (the next sample is one period on)
+                    offset, before = -sample.time, -1.0 / values['publish_rate']
+                    if self.lockstep is not None:
+                        self.lockstep.restart()
                 stream_key, stream = key, self._stream(values)
                 self._emit([stream.current()], offset)
                 # the reset state is due one period after `before` on the running schedule, so
                 # the time the reset took is caught up; a new schedule after a long rebuild
-                if paced != rtf or self.clock() - began > pacer.max_lag:
+                if paced != rtf or self.clock() - began > pacer.max_lag or request.time:
                     pacer.anchor(before, rtf)
                     paced, behind = rtf, False
                 behind |= self._pace(pacer, offset + sample.time)
@@ -257,6 +224,8 @@ class SteppingLoop:
             if paced != rtf:
                 pacer.anchor(self._stats.node_time, rtf)
                 paced, behind = rtf, False
+            if self.lockstep is not None and not self._answered():
+                continue  # interrupted: a pause, a reset, a step or the end
             most = free_periods(values, offset + self.sim.time) if free else 1
             wall0, cpu0 = self.clock(), self.cpu_clock()
             try:
@@ -301,25 +270,17 @@ class SteppingLoop:
                 s.run_step_cpu += step_cpu
                 s.publish_cpu = self.emitter.cpu
 
-    def _held(self) -> bool:
-        with self._lock:
-            return self._paused and self._steps is None
-
-    def _stepped(self, step: StepRequest) -> None:
-        """One period of ``step`` ran."""
-        with self._lock:
-            step.periods -= 1
-            if step.periods > 0 or self._steps is not step:
-                return
-            self._steps = None
-            t = self._stats.node_time
-        step.ok = True
-        self._end_step(step, f'stepped to t = {t:.3f} s')
-
-    @staticmethod
-    def _end_step(step: StepRequest, message: str) -> None:
-        step.message = message
-        step.done.set()
+    def _answered(self) -> bool:
+        """Lock-step: wait for the answers to the last state; False when interrupted."""
+        answered = self.lockstep.hold(self._intake, self.wait, self.wake.is_set)
+        if answered is False and self.throttle.ready('lockstep'):
+            missing = ', '.join(self.lockstep.missing())
+            self.log.warning(
+                f'lockstep: no answer on {missing} to the state of t = '
+                f'{self._stats.node_time:.3f} s within {self.lockstep.timeout:g} s; going on '
+                f'with the last commands ({self.lockstep.timeouts} timeouts so far)'
+            )
+        return answered is not None
 
     def _pace(self, pacer: Pacer, node_time: float) -> bool:
         """Wait until ``node_time`` is due; warn (throttled) when behind by more than 1 s.
@@ -335,8 +296,14 @@ class SteppingLoop:
         return report.overrun
 
     def _apply_reset(self, request: ResetRequest, values: dict[str, Any]) -> Sample:
-        """A new initial state (``requests.reset_simulator``), answered in ``request``."""
-        self.sim, self.config, sample, what = reset_simulator(self.sim, self.config, values)
+        """A new initial state (``requests.reset_simulator``; the state kept unless
+        ``request.state``), answered in ``request``."""
+        if request.state:
+            reset = reset_simulator(self.sim, self.config, values, values['reset_germ'] == 'same')
+            self.sim, self.config, sample, what = reset
+        else:
+            sample, what = self.sim.sample(), 'the state kept'
+        what += ', time 0' if request.time else ''
         with self._lock:
             self._stats.resets += 1
         request.ok = True
@@ -348,6 +315,8 @@ class SteppingLoop:
         """Publish, record and count samples (node time ``offset`` + their time)."""
         self._output(samples, offset)
         self._count(samples, offset)
+        if self.lockstep is not None:
+            self.lockstep.expect(offset + samples[-1][0].time)
 
     def _output(self, samples: list[tuple[Sample, bool]], offset: float) -> None:
         """Publish and record samples, then the events queued (the emitter's job in free

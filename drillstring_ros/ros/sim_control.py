@@ -30,7 +30,7 @@ from simulation_interfaces.srv import (
 from std_srvs.srv import SetBool, Trigger
 
 from drillstring_ros.runtime import sim_states as states
-from drillstring_ros.runtime.requests import MAX_STEP_PERIODS, ResetRequest, StepRequest
+from drillstring_ros.runtime.service_requests import MAX_STEP_PERIODS, ResetRequest, StepRequest
 from drillstring_ros.runtime.sim_states import Outcome, SimulationStates
 
 RESET_TIMEOUT = 120.0  # s a reset waits for the stepping thread (a new configuration: seconds)

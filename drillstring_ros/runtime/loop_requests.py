@@ -11,7 +11,7 @@ from __future__ import annotations
 import threading
 from typing import TYPE_CHECKING
 
-from drillstring_ros.runtime.requests import MAX_STEP_PERIODS, ResetRequest, StepRequest
+from drillstring_ros.runtime.service_requests import MAX_STEP_PERIODS, ResetRequest, StepRequest
 
 if TYPE_CHECKING:
     from drillstring_ros.runtime.accounting import RunStats

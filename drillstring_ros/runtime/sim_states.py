@@ -21,7 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from drillstring_ros.runtime.requests import ResetRequest, StepRequest
+from drillstring_ros.runtime.service_requests import ResetRequest, StepRequest
 
 if TYPE_CHECKING:
     from drillstring_ros.runtime.stepping import SteppingLoop

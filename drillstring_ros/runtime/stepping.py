@@ -30,9 +30,9 @@ from drillstring_ros.dynamics.simulator import Simulator, SolverError
 from drillstring_ros.recorders.sinks import OpenSink
 from drillstring_ros.runtime.accounting import Logger, RunStats, Snapshot, Throttle
 from drillstring_ros.runtime.emitter import Emitter
-from drillstring_ros.runtime.metrics_window import MetricsWindow
 from drillstring_ros.runtime.lockstep import Lockstep, topic_list
 from drillstring_ros.runtime.loop_requests import LoopRequests
+from drillstring_ros.runtime.metrics_window import MetricsWindow
 from drillstring_ros.runtime.pacing import Pacer, free_periods
 from drillstring_ros.runtime.priority import ThreadPriority
 from drillstring_ros.runtime.service_requests import ResetRequest, StepRequest, reset_simulator

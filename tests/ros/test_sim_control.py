@@ -13,7 +13,7 @@ pytest.importorskip('simulation_interfaces', reason='make setup builds it (inter
 
 from node_harness import SimProcess, run_script, sim_command  # noqa: E402
 
-from drillstring_ros.runtime.requests import MAX_STEP_PERIODS  # noqa: E402
+from drillstring_ros.runtime.service_requests import MAX_STEP_PERIODS  # noqa: E402
 
 CLIENT = r"""
 import json, os, sys, threading, time

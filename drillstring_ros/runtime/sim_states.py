@@ -102,7 +102,9 @@ class SimulationStates:
         """A step of ``periods`` control periods (done at once when refused: not PAUSED)."""
         if self.state() != PAUSED:
             request = StepRequest(periods)
-            request.message = f'{self.state()}: a step runs control periods while paused'
+            request.message = (
+                f'not paused ({self.state()}): a step runs control periods while paused'
+            )
             request.done.set()
             return request
         return self.loop.step(periods)

@@ -85,4 +85,7 @@ def test_step_runs_exactly_n_periods_while_paused_and_is_refused_while_running(
         '0.150000',
         'True',
     )
-    assert seen['running'] == [False, 'not paused: a step runs control periods while paused']
+    assert seen['running'] == [
+        False,
+        'not paused (playing): a step runs control periods while paused',
+    ]

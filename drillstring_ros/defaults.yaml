@@ -79,6 +79,32 @@ operation:
   wob_rate: 10.0e+3               # N/s, rate limit of the hook load (and of the static WOB)
   wob_stiffness_step: 1.0e+3      # N, change of the static WOB after which the geometric
                                   # stiffness and the step operators are rebuilt
+  start: on_bottom                # on_bottom: the paper's start, bit on the rock at initial_wob;
+                                  # off_bottom: the string hangs in the hole, bit turning above
+                                  # the bottom (static WOB 0, hook load = buoyed weight)
+  off_bottom_clearance: 1.0       # m, bit above the hole bottom at an off_bottom start
+
+hoisting:                         # docs/theory.md §11: the rig's axial boundary condition
+  model: hook_load                # hook_load: the paper's commanded hook force (WOB setpoint);
+                                  # block: a travelling block on the drill line, its velocity
+                                  # commanded (Simulator.set_block_velocity), the hook load the
+                                  # line's force
+  line_stiffness: 1.63e+7         # N/m, k = n E_r A_m / L of n = 10 lines strung, a 1-3/8 in
+                                  # (34.9 mm) 6x19 IWRC drilling line, metallic area
+                                  # A_m = 0.40 d^2 = 4.88e-4 m^2, rope modulus E_r = 100 GPa
+                                  # (both from the Wire Rope Users Manual, Wire Rope Technical
+                                  # Board, 4th ed.), L = 30 m from crown to block; the derrick
+                                  # (far stiffer) left out
+  block_mass: 20.0e+3             # kg, travelling block, hook and top drive moving with the
+                                  # top of the string
+  max_block_speed: 1.0            # m/s, largest accepted block velocity command magnitude
+  max_block_accel: 0.5            # m/s^2, the drawworks' acceleration limit of the block
+
+formation:                        # bit-rock law by depth (dynamics/rig/formation.py)
+  layers: []                      # [{name, top: measured depth m, a1..a5 (any subset; the
+                                  # others from bit_rock)}], tops increasing; the law changes at
+                                  # the first control-period boundary after the hole bottom
+                                  # crosses a top
 
 top_drive:                        # docs/controls.md: values, sources, closed-loop figures
   model: kinematic                # kinematic: speed imposed, rate-limited (the paper's case);

@@ -43,6 +43,11 @@ class Sample:
     contact: np.ndarray  # (n_nodes,) bool
     iterations: int  # fixed-point iterations of the last step
     stalled: bool = False  # bit held on the rock at ROP = 0: the law has no root with ROP > 0
+    block_position: float = 0.0  # m, travelling block below its start position (positive down)
+    block_velocity: float = 0.0  # m/s, positive lowering the string
+    bit_depth: float = 0.0  # m, measured depth of the bit along the string
+    hole_depth: float = 0.0  # m, measured depth of the hole bottom
+    layer: str = ''  # the formation layer the bit is in ('' without formation layers)
 
 
 DiagnosticValues = dict[str, float | str]

@@ -15,22 +15,13 @@ from typing import Any
 
 import yaml
 
-INF = math.inf
+from drillstring_ros.config.kinds import ConfigError, check_number
+from drillstring_ros.config.kinds import integer as _int
+from drillstring_ros.config.kinds import number as _num
+from drillstring_ros.config.rig import Formation, Hoisting, Layer, check_formation
 # Upper bound of the germ dispersion: sqrt((n + 1) / (n + 5)) for the n = 2 germ, below which
 # E{||G^-1||_F^2} is finite (dynamics.germ).
 DELTA_MAX = math.sqrt(3.0 / 7.0)
-
-
-class ConfigError(ValueError):
-    """A configuration value or key is not acceptable; the message names the key."""
-
-
-def _num(lo: float, hi: float = INF, *, lo_open: bool = False, hi_open: bool = False, unit=''):
-    return field(metadata={'range': (lo, hi, lo_open, hi_open), 'unit': unit})
-
-
-def _int(lo: int, hi: int = 10**9):
-    return field(metadata={'range': (lo, hi, False, False), 'integer': True})
 
 
 @dataclass(frozen=True)
@@ -141,6 +132,8 @@ class Operation:
     max_wob: float = _num(0.0, lo_open=True, unit='N')
     wob_rate: float = _num(0.0, lo_open=True, unit='N/s')
     wob_stiffness_step: float = _num(0.0, lo_open=True, unit='N')
+    start: str = field(metadata={'choices': ('on_bottom', 'off_bottom')})
+    off_bottom_clearance: float = _num(0.0, lo_open=True, unit='m')
 
 
 @dataclass(frozen=True)
@@ -188,31 +181,8 @@ class Config:
     top_drive: TopDrive
     integrator: Integrator
     uncertainty: Uncertainty
-
-
-def _check_number(key: str, value: Any, meta: dict) -> float | int:
-    integer = meta.get('integer', False)
-    if isinstance(value, str):
-        try:
-            value = float(value)  # YAML 1.1 reads 1e8 (no dot) as a string
-        except ValueError:
-            pass
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        kind = 'an integer' if integer else 'a number'
-        raise ConfigError(f'{key}: expected {kind}, got {value!r}')
-    if integer and not float(value).is_integer():
-        raise ConfigError(f'{key}: expected an integer, got {value!r}')
-    if not math.isfinite(value):
-        raise ConfigError(f'{key}: must be finite, got {value!r}')
-    lo, hi, lo_open, hi_open = meta['range']
-    if (value < lo or (lo_open and value == lo)) or (value > hi or (hi_open and value == hi)):
-        left = '(' if lo_open else '['
-        right = ')' if hi_open else ']'
-        unit = f' {meta["unit"]}' if meta.get('unit') else ''
-        raise ConfigError(
-            f'{key}: {value!r} is outside the allowed range {left}{lo}, {hi}{right}{unit}'
-        )
-    return int(value) if integer else float(value)
+    hoisting: Hoisting
+    formation: Formation
 
 
 def _build(cls: type, data: Any, key: str):
@@ -226,6 +196,9 @@ def _build(cls: type, data: Any, key: str):
     values = {}
     for name, f in known.items():
         sub = f'{key}.{name}' if key else name
+        if name not in data and f.default is None:
+            values[name] = None  # an optional key
+            continue
         if name not in data:
             raise ConfigError(f'{sub}: missing')
         values[name] = _value(f, data[name], sub)
@@ -233,9 +206,12 @@ def _build(cls: type, data: Any, key: str):
 
 
 def _value(f: dataclasses.Field, value: Any, key: str):
+    if value is None and f.default is None:
+        return None  # an optional key left unset
     kind = f.type if isinstance(f.type, str) else f.type.__name__
     if kind.startswith('tuple['):
-        item = {'Section': Section, 'Stabilizer': Stabilizer}[kind[6:].split(',')[0].strip(' ]')]
+        items = {'Section': Section, 'Stabilizer': Stabilizer, 'Layer': Layer}
+        item = items[kind[6:].split(',')[0].strip(' ]')]
         if not isinstance(value, list):
             raise ConfigError(f'{key}: expected a list, got {value!r}')
         return tuple(_build(item, v, f'{key}[{i}]') for i, v in enumerate(value))
@@ -252,7 +228,7 @@ def _value(f: dataclasses.Field, value: Any, key: str):
         if choices and value not in choices:
             raise ConfigError(f'{key}: {value!r} is not one of {", ".join(choices)}')
         return value
-    return _check_number(key, value, dict(f.metadata))
+    return check_number(key, value, dict(f.metadata))
 
 
 _NESTED = {
@@ -271,6 +247,8 @@ _NESTED = {
         TopDrive,
         Integrator,
         Uncertainty,
+        Hoisting,
+        Formation,
     )
 }
 
@@ -339,6 +317,7 @@ def config_from_dict(data: dict) -> Config:
         raise ConfigError(f'configuration: expected a mapping, got {data!r}')
     cfg = _build(Config, _merge(default_dict(), data), '')
     _cross_checks(cfg)
+    check_formation(cfg.formation)
     return cfg
 
 

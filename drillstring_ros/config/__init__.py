@@ -19,6 +19,7 @@ from drillstring_ros.config.kinds import ConfigError, check_number
 from drillstring_ros.config.kinds import integer as _int
 from drillstring_ros.config.kinds import number as _num
 from drillstring_ros.config.rig import Formation, Hoisting, Layer, check_formation
+
 # Upper bound of the germ dispersion: sqrt((n + 1) / (n + 5)) for the n = 2 germ, below which
 # E{||G^-1||_F^2} is finite (dynamics.germ).
 DELTA_MAX = math.sqrt(3.0 / 7.0)

@@ -14,9 +14,7 @@ class ConfigError(ValueError):
     """A configuration value or key is not acceptable; the message names the key."""
 
 
-def number(
-    lo: float, hi: float = INF, *, lo_open: bool = False, hi_open: bool = False, unit=''
-):
+def number(lo: float, hi: float = INF, *, lo_open: bool = False, hi_open: bool = False, unit=''):
     """A float field in [lo, hi] (ends open when told), in ``unit``."""
     return field(metadata={'range': (lo, hi, lo_open, hi_open), 'unit': unit})
 

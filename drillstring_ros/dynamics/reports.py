@@ -56,11 +56,13 @@ def record_sample(
     y: np.ndarray,
     z: np.ndarray,
     radial: np.ndarray,
-    hole0: float,
+    depths: tuple[float, float],
     hook_load: float,
+    layer: str,
 ) -> Sample:
     """The sample of a record row (``periods.N_RECORD`` values), its contact flags, lateral
-    profiles (m), the hole depth at the start (m) and the hook load (N).
+    profiles (m), ``depths`` = (the hole bottom's axial displacement at the start, the measured
+    depth of a zero axial displacement) (m), the hook load (N) and the formation layer.
 
     Its fields are set at once rather than by the frozen dataclass's ``__init__``, which sets
     each through ``object.__setattr__`` (0.4 us against 3.2 us a sample, on the stepping
@@ -72,7 +74,7 @@ def record_sample(
         rop=row[RECORD_ROP],
         wob=row[slot.WOB],
         torque=row[slot.TOB],
-        depth=row[slot.HOLE] - hole0,
+        depth=row[slot.HOLE] - depths[0],
         on_bottom=row[slot.BIT_CONTACT] > 0.5,
         top_speed=row[slot.TOP_SPEED],
         top_setpoint=row[slot.SETPOINT],
@@ -84,5 +86,10 @@ def record_sample(
         contact=contact,
         iterations=int(row[RECORD_ITERATIONS]),
         stalled=row[slot.BIT_CONTACT] == STALLED,
+        block_position=row[slot.BLOCK_POSITION],
+        block_velocity=row[slot.BLOCK_VELOCITY],
+        bit_depth=row[slot.BIT_U] + depths[1],
+        hole_depth=row[slot.HOLE] + depths[1],
+        layer=layer,
     )
     return sample

@@ -14,7 +14,10 @@ from drillstring_ros.dynamics.bit.germ import check_delta, germ_for
 from drillstring_ros.dynamics.forces.nonlinear import NonlinearForces
 from drillstring_ros.dynamics.forces.projection import nodal_fields
 from drillstring_ros.dynamics.reports import SolverError, SolverStats, record_sample
-from drillstring_ros.dynamics.rig.drawworks import checked_wob_setpoint, helical_buckling_load
+from drillstring_ros.dynamics.rig.commands import RigCommands
+from drillstring_ros.dynamics.rig.drawworks import helical_buckling_load
+from drillstring_ros.dynamics.rig.formation import LayerLaws
+from drillstring_ros.dynamics.rig.hoisting import line_force, set_line, with_block
 from drillstring_ros.dynamics.rig.top_drive import drive_params, drive_state
 from drillstring_ros.dynamics.step import state as slot
 from drillstring_ros.dynamics.step.initial_state import lateral_coordinates, static_twist
@@ -44,7 +47,7 @@ _NO_PROFILE.flags.writeable = False
 _NO_DRIVE = np.empty(0)  # the kinematic drive has no state of its own
 
 
-class Simulator:
+class Simulator(RigCommands):
     """Reduced nonlinear drill-string model advanced in fixed steps of ``integrator.dt``."""
 
     def __init__(
@@ -60,20 +63,24 @@ class Simulator:
         self.gap = self.forces.gap
         # Modes at the bit's axial and rotation DOFs (n, 2), and at the top rotation (n,).
         self._bit_modes = np.ascontiguousarray(phi[[dof(bit, U), dof(bit, TX)]].T)
-        self._work = step_workspace(self._bit_modes, tuple(self.forces.fam))
+        self._top_axial = np.ascontiguousarray(phi[dof(0, U)])
+        points = np.column_stack((self._bit_modes, self._top_axial))
+        self._work = step_workspace(points, tuple(self.forces.fam))
         self._profile_rows = np.ascontiguousarray(
             np.vstack((self.forces.node_v, self.forces.node_w)).T
         )
         self._top_modes = np.ascontiguousarray(phi[dof(0, TX)])
         self._M = model.M
         b = self.basis
-        self._Mr = np.ascontiguousarray(b.Mr)
+        self.hoisting = config.hoisting
+        self._block = config.hoisting.model == 'block'
+        self._Mr, Kr = with_block(np.ascontiguousarray(b.Mr), b.Kr, self._top_axial, self.hoisting)
         self._Cr = np.ascontiguousarray(b.Cr)
         fam = self.forces.fam
         self._idx = (fam.axial, fam.torsional, fam.lateral_y, fam.lateral_z)
         self._Mr_b = family_blocks(self._Mr, self._idx)
         self._Cr_b = family_blocks(self._Cr, self._idx)
-        self._Kr0 = np.ascontiguousarray(b.Kr)
+        self._Kr0 = np.ascontiguousarray(Kr)
         self._Cr0 = self._Cr
         self._Kr = self._Kr0
         # Reduced geometric stiffness of a unit tension: a WOB change dW shifts N_eff by -dW.
@@ -96,7 +103,8 @@ class Simulator:
         """Draw the germ of (delta, seed, realization) and the bit law it gives."""
         delta = self.config.uncertainty.delta
         self.germ = np.eye(2) if delta == 0.0 else germ_for(delta, self.seed, self.realization)
-        self.law = law.BitLaw.from_config(self.config.bit_rock, self.germ)
+        self._layers = LayerLaws(self.config, self.germ)
+        self.law = self._layers.laws[0]
 
     def _set_stiffness(self, wob: float) -> None:
         """Reduced stiffness and damping of the static state at ``wob`` (N): the tension is
@@ -128,29 +136,39 @@ class Simulator:
                 ig.newmark_beta,
                 ig.newmark_gamma,
                 self._idx,
+                self._top_axial if self._block else None,
             )
             self._ops[dt] = ops
         return ops
 
     def _initial_state(self) -> None:
         """Paper's initial state: uniform axial speed (initial ROP) and rotation, bent string
-        (initial_state.py)."""
+        (initial_state.py); off bottom (operation.start) the string hangs at rest axially, its
+        static WOB 0, the bit off_bottom_clearance above the hole bottom."""
         op = self.config.operation
-        self._set_stiffness(op.initial_wob)
+        off = op.start == 'off_bottom'
+        wob_start = 0.0 if off else op.initial_wob
+        self._set_stiffness(wob_start)
+        self._length = self.config.geometry.length
+        clearance = op.off_bottom_clearance if off else 0.0
+        self._enter_layer(self._layers.index_at(self._length + clearance))
         basis = self.basis
         phi = basis.phi
         p = self.law.params
         omega0 = op.top_speed
         rop0 = law.consistent_rop(self.law, op.initial_wob, omega0)
         vel = np.zeros(phi.shape[0])
-        vel[field(U)] = rop0
+        vel[field(U)] = 0.0 if off else rop0
         vel[field(TX)] = omega0
-        v = np.linalg.solve(self._Mr, phi.T @ (self._M @ vel))  # M-projection on the basis
+        momentum = phi.T @ (self._M @ vel)
+        if self._block:  # the block moves with the top
+            momentum += self.hoisting.block_mass * vel[dof(0, U)] * self._top_axial
+        v = np.linalg.solve(self._Mr, momentum)  # M-projection on the basis
         q = lateral_coordinates(self.config, basis, self.gap)
         on_rock = self.config.physics.bit_rock
         wob_m0 = law.mean_wob(rop0, omega0, p) if omega0 != 0.0 else op.initial_wob
         tob0 = 0.0
-        if on_rock:
+        if on_rock and not off:
             _, tob_r = law.random_forces(wob_m0, rop0, omega0, p, self.law.germ)
             tob0 = float(tob_r)
         if op.initial_twist:
@@ -158,29 +176,34 @@ class Simulator:
         f, touching = self.forces.evaluate(q, v, np.zeros_like(q))
         # Bit force at t = 0: on bottom the law balances the static reaction (F_u = 0); with
         # the bit-rock law off, only the static compensation f_c acts (as in every step).
-        f_u = 0.0 if on_rock else op.initial_wob
+        f_u = 0.0 if on_rock and not off else wob_start
         rhs = f + self._bit_modes @ np.array([f_u, -tob0]) - self._Cr @ v - self._Kr @ q
         acc, mu = bordered_solve(self._Mr, self._top_modes, rhs)
         self._q, self._v, self._a = q, v, np.ascontiguousarray(acc)
         self._fields = nodal_fields(self._q, self._v, self._a, tuple(self.forces.fam))
         self._touching = touching
-        hole = float((self._bit_modes.T @ q)[AXIAL])
+        bit_u = float((self._bit_modes.T @ q)[AXIAL])
+        hole = bit_u + clearance
         self._hole0 = hole
+        self._depth_offset = self._length - bit_u  # measured depth = axial displacement + it
         st = slot.new_state()
+        st[slot.BIT_U] = bit_u
+        st[slot.BLOCK_VELOCITY] = float(self._top_axial @ v)
+        set_line(st, self.hoisting)
         st[slot.TOP_ANGLE] = float(self._top_modes @ q)
         st[slot.TOP_SPEED] = st[slot.SETPOINT] = omega0
         if on_rock:
-            st[slot.BIT_CONTACT] = law.DRILLING
+            st[slot.BIT_CONTACT] = law.OFF_BOTTOM if off else law.DRILLING
             st[slot.HOLE] = hole
         else:
             st[slot.HOLE] = math.inf  # off bottom for ever: the bit never reaches the rock
         st[slot.BIT_SPEED_GUESS] = omega0
         st[slot.MEAN_WOB_GUESS] = wob_m0
-        st[slot.WOB] = st[slot.LAST_RAW_WOB] = op.initial_wob
+        st[slot.WOB] = st[slot.LAST_RAW_WOB] = 0.0 if off else op.initial_wob
         st[slot.TOB] = tob0
         # M a + b mu = rhs: the top torque is -mu
         st[slot.TOP_TORQUE] = st[slot.LAST_MULTIPLIER] = -mu
-        st[slot.STATIC_WOB] = st[slot.WOB_SETPOINT] = op.initial_wob
+        st[slot.STATIC_WOB] = st[slot.WOB_SETPOINT] = wob_start
         self._st = st
         pi = self.config.top_drive.model == 'pi'
         self._drive = drive_state(omega0, -mu) if pi else _NO_DRIVE
@@ -222,38 +245,6 @@ class Simulator:
         self._initial_state()
         return self.sample()
 
-    def set_setpoint(self, speed: float) -> None:
-        """Top-drive speed setpoint (rad/s); ValueError if not finite or above the limit."""
-        speed = float(speed)
-        if not math.isfinite(speed):
-            raise ValueError(f'top-drive setpoint must be finite, got {speed}')
-        if abs(speed) > self.max_top_speed:
-            raise ValueError(
-                f'top-drive setpoint {speed} rad/s exceeds max_top_speed {self.max_top_speed}'
-            )
-        self._st[slot.SETPOINT] = speed
-
-    def set_wob_setpoint(self, wob: float) -> None:
-        """WOB setpoint (N): the hook load then follows buoyed weight - drag - ``wob`` at the
-        drawworks rate limit. ValueError if not finite, negative, above ``operation.max_wob``
-        or at or above the helical buckling load of the bottom section (``buckling_wob``)."""
-        wob = checked_wob_setpoint(wob, self._operation.max_wob, self.buckling_wob)
-        self._st[slot.WOB_SETPOINT] = wob
-
-    @property
-    def wob_setpoint(self) -> float:
-        """WOB setpoint, N."""
-        return float(self._st[slot.WOB_SETPOINT])
-
-    @property
-    def hook_load(self) -> float:
-        """Hook load of the current static state, N: buoyed weight - drag - static WOB."""
-        return self._hook_load_at(float(self._st[slot.STATIC_WOB]))
-
-    def _hook_load_at(self, static_wob: float) -> float:
-        """Hook load (N) of the static state at ``static_wob`` (N)."""
-        return self._hook_load0 - (static_wob - self.config.operation.initial_wob)
-
     def step(
         self, until_time: float, top_speed_setpoint: float | None = None, lateral: bool = True
     ) -> Sample:
@@ -283,7 +274,9 @@ class Simulator:
             if st[slot.STATIC_WOB] != st[slot.WOB_SETPOINT]:
                 per_step = self._operation.wob_rate * self.dt
                 chunk = min(n_steps, max(1, int(self._operation.wob_stiffness_step / per_step)))
+            chunk = self._layers.safe_steps(*self._hole_and_rop(), self.dt, chunk)
             self._run(chunk, self.dt, 0)
+            self._enter_layer(self._layers.index_at(self._hole_and_rop()[0]))
             n_steps -= chunk
             if st[slot.STATIC_WOB] != self._stiffness_wob:
                 self._set_stiffness(float(st[slot.STATIC_WOB]))
@@ -343,6 +336,7 @@ class Simulator:
         st = self._st
         if st[slot.STATIC_WOB] != st[slot.WOB_SETPOINT]:
             n = 1
+        n = self._layers.safe_steps(*self._hole_and_rop(), self.dt * period_steps, n)
         start = _time.perf_counter()
         flags = np.zeros(n, dtype=np.bool_) if lateral is None else np.array(lateral[:n], bool)
         record = np.empty((n, N_RECORD))
@@ -362,8 +356,10 @@ class Simulator:
             error = exc
         finally:
             self._wall += _time.perf_counter() - start
+        layer = self.layer
+        self._enter_layer(self._layers.index_at(self._hole_and_rop()[0]))
         samples = [
-            self._sample(row, touched[p], *_profile(profiles[p, 0], flags[p]))
+            self._sample(row, touched[p], *_profile(profiles[p, 0], flags[p]), layer)
             for p, row in enumerate(record[:done].tolist())
         ]
         if done < n and error is None:
@@ -384,10 +380,15 @@ class Simulator:
         """The arguments of ``periods.record_state`` after the row."""
         return (self._st, self._counters, self._bit_modes, self._v, self._drive)
 
-    def _sample(self, row: list, contact: np.ndarray, y, z, radial) -> Sample:
-        """The sample of a record row (``periods.N_RECORD`` values) and its contact flags."""
+    def _sample(self, row: list, contact: np.ndarray, y, z, radial, layer=None) -> Sample:
+        """The sample of a record row (``periods.N_RECORD`` values) and its contact flags, in
+        ``layer`` (None: the current one)."""
         hook_load = self._hook_load_at(row[slot.STATIC_WOB])
-        return record_sample(row, contact, y, z, radial, self._hole0, hook_load)
+        if self._block:
+            hook_load += line_force(row)
+        depths = (self._hole0, self._depth_offset)
+        layer = self.layer if layer is None else layer
+        return record_sample(row, contact, y, z, radial, depths, hook_load, layer)
 
 
 def _profile(yz: np.ndarray, on: bool) -> tuple:

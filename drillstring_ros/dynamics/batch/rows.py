@@ -31,6 +31,12 @@ class Batch:
     def __init__(self, sims: list[Simulator]) -> None:
         if not sims:
             raise ValueError('a batch needs at least one simulator')
+        rig = sims[0].config
+        if rig.hoisting.model != 'hook_load' or rig.formation.layers:
+            raise ValueError(
+                'a batch runs hoisting.model hook_load without formation.layers: run a '
+                'travelling block or formation layers one Simulator at a time'
+            )
         self.sims = list(sims)
         shapes = {name: getattr(sims[0], name) for name in _ROWS}
         self.rows = {

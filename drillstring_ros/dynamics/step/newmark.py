@@ -50,6 +50,7 @@ from drillstring_ros.dynamics.forces.projection import (
     nodal_rows_into,
     paired_blocks,
 )
+from drillstring_ros.dynamics.rig.hoisting import add_line_response, commit_block, line_step
 from drillstring_ros.dynamics.step.stages import (
     AXIAL,
     REPROJECT_STEPS,
@@ -120,10 +121,20 @@ def family_blocks(matrix: np.ndarray, idx: tuple) -> tuple:
 
 
 def step_operators(
-    Mr, Cr, Kr, bit_modes, top_modes, dt: float, beta: float, gamma: float, idx: tuple
+    Mr,
+    Cr,
+    Kr,
+    bit_modes,
+    top_modes,
+    dt: float,
+    beta: float,
+    gamma: float,
+    idx: tuple,
+    line_modes=None,
 ) -> StepOperators:
     """Precompute the constant operators of a step (``bit_modes`` B (n, 2), ``top_modes`` b
-    (n,), ``idx`` the coordinate groups by family)."""
+    (n,), ``idx`` the coordinate groups by family; ``line_modes`` (n,): the top's axial modes,
+    where the block's drill line pulls, a third column of PB)."""
     a0 = 1.0 / (beta * dt * dt)
     a1 = gamma / (beta * dt)
     S = Kr + a0 * Mr + a1 * Cr
@@ -134,6 +145,8 @@ def step_operators(
     P = np.ascontiguousarray(Si - np.outer(s, r_top))
     PB = np.ascontiguousarray(P @ bit_modes)
     Wb = np.ascontiguousarray(a1 * (bit_modes.T @ PB))
+    if line_modes is not None:
+        PB = np.ascontiguousarray(np.column_stack((PB, P @ line_modes)))
     return StepOperators(
         dt,
         NewmarkCoefficients(float(a0), float(a1), float(beta), float(gamma), float(1.0 / bs)),
@@ -223,6 +236,7 @@ def run_steps(
         new_speed, wob0, theta = begin_step(
             state, drive, new_drive, drive_params, max_accel, wob_rate, dt
         )
+        line_speed, line_position, line_load = line_step(state, dt)
         step_history(q, v, a, coef, dt, bit_rows, terms, qk, bit_terms)
         block_rows_into(Mr_b, idx, terms[1:2], history, work)
         block_rows_into(Cr_b, idx, terms[2:3], damping, work)
@@ -247,6 +261,8 @@ def run_steps(
             for i in range(nq):
                 rhs[i] = history[0, i] + forces[0, i]
             block_rows_into(P_b, idx, rhs.reshape(1, -1), q_free, work)
+            if line_load != 0.0:
+                add_line_response(q_free[0], PB, line_load)
             d0 = d1 = 0.0
             for i in range(nq):
                 x = q_free[0, i] + c[i] * theta
@@ -337,6 +353,7 @@ def run_steps(
             iters,
             unmeasured,
         )
+        commit_block(state, bit_rows, q, v, idx[0], line_speed, line_position)
         if counters[STEPS] % REPROJECT_STEPS == 0:
             fields[:] = nodal_fields(q, v, a, fam)
         else:

@@ -14,6 +14,7 @@ from drillstring_ros.dynamics.rig.top_drive import drive_step
 from drillstring_ros.dynamics.step.state import (
     BIT_CONTACT,
     BIT_SPEED_GUESS,
+    BIT_U,
     CONTRACTION,
     HOLE,
     ITERATIONS,
@@ -229,6 +230,7 @@ def commit_step(
     for i in range(q.size):
         bit_u += bit_rows[AXIAL, i] * q[i]
     touching[:] = new_touching
+    state[BIT_U] = bit_u
     state[TIME] += dt
     state[TOP_ANGLE] = theta
     state[TOP_SPEED] = new_speed
@@ -254,20 +256,21 @@ def commit_step(
     counters[UNMEASURED_STEPS] = unmeasured
 
 
-def step_workspace(bit_modes: np.ndarray, fam: tuple) -> tuple:
+def step_workspace(point_modes: np.ndarray, fam: tuple) -> tuple:
     """The arrays ``run_steps`` fills at every step, allocated once per simulator (none is read
-    before it is written in a step): the bit modes as rows (2, n), then for ``bit_modes`` (n, 2)
-    and the ``forces.ModalFamilies`` ``fam`` the contact flags of the iterate, the bit forces,
+    before it is written in a step): the point modes as rows (3, n: the bit's axial and rotation
+    DOFs, the top's axial DOF), then for ``point_modes`` (n, 3) and the
+    ``forces.ModalFamilies`` ``fam`` the contact flags of the iterate, the bit forces,
     the right-hand side, the iterate (n each), the history terms (3, n: ``step_history``), the
     mass and damping histories' products, the nonlinear forces and the constrained solution
     (1, n each), the bit rows of the history terms (2, 2: ``step_history``), the bit's free
     displacements and free velocity (2 each), the nodal fields of the iterate (displacement,
     velocity, acceleration) and of the velocity history (6 n_nodes each), and the
     ``projection.scratch`` of one row."""
-    nq = bit_modes.shape[0]
+    nq = point_modes.shape[0]
     n_nodes = fam[4].shape[0]
     return (
-        np.ascontiguousarray(bit_modes.T),
+        np.ascontiguousarray(point_modes.T),
         np.zeros(n_nodes, dtype=np.bool_),
         np.zeros(2),
         *(np.zeros(nq) for _ in range(2)),

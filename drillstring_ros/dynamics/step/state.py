@@ -27,7 +27,15 @@ CONTRACTION = 12  # contraction factor of the fixed point, as last measured (inf
 LAST_RAW_WOB = 13  # raw bit reaction of the last step, N (a stall publishes the mean)
 STATIC_WOB = 14  # static WOB f_c of the current hook load (compensation at the bit), N
 WOB_SETPOINT = 15  # WOB setpoint, N: STATIC_WOB follows it at operation.wob_rate
-N_STATE = 16
+BIT_U = 16  # axial bit displacement, m (positive down)
+BLOCK_POSITION = 17  # axial displacement of the top of the string (the block, the hook), m
+BLOCK_VELOCITY = 18  # its velocity, m/s (positive down)
+LINE_POSITION = 19  # drawworks' end of the drill line, in block travel, m (positive down)
+LINE_SPEED = 20  # its speed, m/s
+BLOCK_SETPOINT = 21  # commanded block velocity, m/s: LINE_SPEED follows it at BLOCK_ACCEL
+BLOCK_ACCEL = 22  # acceleration limit of the drawworks, m/s^2
+LINE_STIFFNESS = 23  # axial stiffness of the drill line, N/m (0: hook_load, no line)
+N_STATE = 24
 
 # Counters since the last reset, int64.
 STEPS = 0  # steps taken

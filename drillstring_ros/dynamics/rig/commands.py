@@ -1,0 +1,71 @@
+"""The commands an operator gives the simulator and the rig state they set: top-drive speed
+setpoint, WOB setpoint (hoisting.model hook_load), block velocity (hoisting.model block), the
+hook load, and the formation layer the hole bottom is in (a mixin of ``Simulator``, over its
+state vector)."""
+
+from __future__ import annotations
+
+import math
+
+from drillstring_ros.dynamics.rig.drawworks import checked_wob_setpoint
+from drillstring_ros.dynamics.rig.hoisting import block_command_problem, line_force
+from drillstring_ros.dynamics.step import state as slot
+from drillstring_ros.dynamics.step.stages import AXIAL
+
+
+class RigCommands:
+    """The operator's side of ``Simulator`` (its state vector ``_st``, limits and laws)."""
+
+    def set_setpoint(self, speed: float) -> None:
+        """Top-drive speed setpoint (rad/s); ValueError if not finite or above the limit."""
+        speed = float(speed)
+        if not math.isfinite(speed):
+            raise ValueError(f'top-drive setpoint must be finite, got {speed}')
+        if abs(speed) > self.max_top_speed:
+            raise ValueError(
+                f'top-drive setpoint {speed} rad/s exceeds max_top_speed {self.max_top_speed}'
+            )
+        self._st[slot.SETPOINT] = speed
+
+    def set_wob_setpoint(self, wob: float) -> None:
+        """WOB setpoint (N): the hook load then follows buoyed weight - drag - ``wob`` at the
+        drawworks rate limit. ValueError if not finite, negative, above ``operation.max_wob``
+        or at or above the helical buckling load of the bottom section (``buckling_wob``)."""
+        if self._block:
+            raise ValueError('WOB setpoints need hoisting.model hook_load: command the block')
+        wob = checked_wob_setpoint(wob, self._operation.max_wob, self.buckling_wob)
+        self._st[slot.WOB_SETPOINT] = wob
+
+    def set_block_velocity(self, velocity: float) -> None:
+        """Block velocity command (m/s, positive lowers the string): the drawworks follows it
+        within hoisting.max_block_accel. ValueError (hoisting.block_command_problem) if not
+        finite, beyond hoisting.max_block_speed or under hoisting.model hook_load."""
+        problem = block_command_problem(float(velocity), self.hoisting)
+        if problem is not None:
+            raise ValueError(problem)
+        self._st[slot.BLOCK_SETPOINT] = float(velocity)
+
+    @property
+    def wob_setpoint(self) -> float:
+        """WOB setpoint, N."""
+        return float(self._st[slot.WOB_SETPOINT])
+
+    @property
+    def hook_load(self) -> float:
+        """Hook load, N: of the static state (buoyed weight - drag - static WOB), plus the
+        drill line's stretch beyond it under hoisting.model block."""
+        return self._hook_load_at(float(self._st[slot.STATIC_WOB])) + line_force(self._st)
+
+    def _hook_load_at(self, static_wob: float) -> float:
+        """Hook load (N) of the static state at ``static_wob`` (N)."""
+        return self._hook_load0 - (static_wob - self.config.operation.initial_wob)
+
+    def _hole_and_rop(self) -> tuple[float, float]:
+        """The hole bottom's measured depth (m) and the bit's axial speed (m/s) now."""
+        rop = float(self._bit_modes[:, AXIAL] @ self._v)
+        return float(self._st[slot.HOLE]) + self._depth_offset, rop
+
+    def _enter_layer(self, index: int) -> None:
+        """Drill on with the bit-rock law of formation layer ``index`` (formation.LayerLaws)."""
+        self.law = self._layers.laws[index]
+        self.layer = self._layers.names[index]

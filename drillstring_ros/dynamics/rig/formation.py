@@ -3,10 +3,11 @@
 The law's coefficients (``formation.layers``: a top as a measured depth and any of a1..a5) go
 to the compiled step as its parameters, so a layer is entered between compiled calls: the
 simulator advances no further in one call than the hole bottom can go without reaching the
-next top (at the larger of ``law.ROP_MAX`` and twice the current ROP), so that near a top it
-advances one control period (``Simulator.periods``) or one step (``Simulator.step``) at a
-time and enters the new layer at the first such boundary after the crossing: the new law then
-starts at most a control period (10 ms, a few micrometres of hole at 2.5 mm/s) late.
+next top (at the larger of ``law.ROP_MAX`` and twice the current ROP). Near a top it thus
+advances one step at a time (``Simulator.periods`` one period, through ``step``'s path) and
+enters the new layer at the first step after the crossing: the new law starts at most one step
+(2.5 ms, about 6 micrometres of hole at 2.5 mm/s) late. A hole bottom faster than that bound
+enters the layer at the end of the call that crossed it.
 """
 
 from __future__ import annotations

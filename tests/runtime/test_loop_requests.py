@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from drillstring_ros.runtime.requests import MAX_STEP_PERIODS, ResetRequest
 from test_stepping_loop import PERIOD, Run, stamps, walls
 
 from drillstring_ros.runtime.lockstep import COMMAND_TOPICS
-from drillstring_ros.runtime.requests import MAX_STEP_PERIODS, ResetRequest
 
 SPEED = COMMAND_TOPICS[0]
 

@@ -64,8 +64,9 @@ class Simulator(RigCommands):
         # Modes at the bit's axial and rotation DOFs (n, 2), and at the top rotation (n,).
         self._bit_modes = np.ascontiguousarray(phi[[dof(bit, U), dof(bit, TX)]].T)
         self._top_axial = np.ascontiguousarray(phi[dof(0, U)])
-        points = np.column_stack((self._bit_modes, self._top_axial))
-        self._work = step_workspace(points, tuple(self.forces.fam))
+        # The point modes (n, 3): the bit's axial and rotation DOFs, the top's axial DOF.
+        self._point_modes = np.column_stack((self._bit_modes, self._top_axial))
+        self._work = step_workspace(self._point_modes, tuple(self.forces.fam))
         self._profile_rows = np.ascontiguousarray(
             np.vstack((self.forces.node_v, self.forces.node_w)).T
         )

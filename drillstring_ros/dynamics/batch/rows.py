@@ -122,7 +122,7 @@ class Batch:
             sim._Mr_b,
             sim._Cr_b,
             sim._idx,
-            sim._bit_modes,
+            sim._point_modes,
             sim._top_modes,
             *sim._operators(sim.dt).args(),
             sim.max_top_accel,

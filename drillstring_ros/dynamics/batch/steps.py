@@ -25,6 +25,7 @@ from drillstring_ros.dynamics.forces.projection import (
     scratch,
     scratch_rows,
 )
+from drillstring_ros.dynamics.rig.hoisting import commit_block, line_step
 from drillstring_ros.dynamics.step.stages import (
     REPROJECT_STEPS,
     ROTATION,
@@ -90,7 +91,10 @@ def run_batch_steps(
     Arguments as ``integrator.run_steps``, one row per realization: Q, V, A (R, n), state
     (R, N_STATE), counters (R, N_COUNTERS), touching (R, n_nodes), drive (R, k), fields
     (R, 3, 6 n_nodes) the nodal fields of each row's q, v, a; ``germs``
-    (R, 3) the germ entries (g11, g12, g22). A row whose step fails (no convergence, bit solve
+    (R, 3) the germ entries (g11, g12, g22); ``bit_modes`` the simulator's point modes (n, 3),
+    whose third column (the top's axial DOF) gives the block's position, written as the single
+    run writes it (the drill line's load is not applied: a Batch runs hoisting.model
+    hook_load). A row whose step fails (no convergence, bit solve
     failure) gets ``failed[r]`` True and stays at its last good step; the call then returns
     after that step. Returns the number of steps taken by the rows that did not fail.
     """
@@ -295,6 +299,8 @@ def run_batch_steps(
                 iters[j],
                 unmeasured[j],
             )
+            line_speed, line_position, _ = line_step(state[r], dt)
+            commit_block(state[r], bit_rows, Q[r], V[r], idx[0], line_speed, line_position)
         # The nodal fields of the rows that took the step (the integrator module docstring):
         # advanced, or projected afresh after every REPROJECT_STEPS-th step, each in one product.
         fresh = np.zeros(m, dtype=np.bool_)

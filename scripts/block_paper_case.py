@@ -54,7 +54,8 @@ def main() -> None:
     sim = Simulator(replace(cfg, hoisting={'model': 'block'}))
     sim.set_block_velocity(hook['mean_rop'])
     block = statistics(sim, args.duration, args.window)
-    print(f'window {args.window:g}-{args.duration:g} s, block lowered at {hook["mean_rop"]:.6g} m/s')
+    lowered = hook['mean_rop']
+    print(f'window {args.window:g}-{args.duration:g} s, block lowered at {lowered:.6g} m/s')
     print('| model | severity | mean ROP (mm/s) | mean WOB (kN) | wall (s) |')
     print('| --- | --- | --- | --- | --- |')
     for name, r in (('hook_load', hook), ('block', block)):

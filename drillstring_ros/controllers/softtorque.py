@@ -139,3 +139,38 @@ class SoftTorque:
         """Speed setpoint (rad/s) from the top drive's reported torque (N m) and measured speed
         (rad/s) ``dt`` s after the last state: :meth:`command` on the string torque."""
         return self.command(nominal, self.string_torque(torque, speed, dt), dt)
+
+
+class StampedSoftTorque:
+    """The law on a stream of top-drive states stamped with simulated time (what the
+    ``softtorque`` node runs): the high-pass advances by the stamp difference of successive
+    states, a repeated stamp repeats the last command, a stamp that goes back (a simulator
+    reset) restarts the filter; disabled, the ``nominal`` speed (rad/s) passes unchanged."""
+
+    def __init__(self, law: SoftTorque, nominal: float, enabled: bool = True) -> None:
+        self.law = law
+        self.nominal = float(nominal)
+        self.enabled = bool(enabled)
+        self._last_stamp: float | None = None
+        self._last_cmd = self.nominal
+
+    def enable(self, on: bool) -> None:
+        """Switch the law on or off; switching on restarts the filter from zero."""
+        if on and not self.enabled:
+            self.law.reset()
+        self.enabled = bool(on)
+
+    def command(self, t: float, torque: float, speed: float) -> float:
+        """The speed setpoint (rad/s) answering the state stamped ``t`` (s): its torque (N m)
+        and speed (rad/s)."""
+        if self._last_stamp is not None and t < self._last_stamp:
+            self.law.reset()
+            self._last_stamp = None
+        if t != self._last_stamp:
+            if self.enabled:
+                dt = 0.0 if self._last_stamp is None else t - self._last_stamp
+                self._last_cmd = self.law.state_command(self.nominal, torque, speed, dt)
+            else:
+                self._last_cmd = self.nominal
+            self._last_stamp = t
+        return self._last_cmd

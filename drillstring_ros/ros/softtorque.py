@@ -31,9 +31,10 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from drillstring_ros.config import ConfigError, load_config
-from drillstring_ros.controllers.softtorque import SoftTorque
+from drillstring_ros.controllers.softtorque import SoftTorque, StampedSoftTorque
 from drillstring_ros.messages import schemas
 from drillstring_ros.ros.controller import StartupError, command_qos, run_node, seconds
+from drillstring_ros.stream import speed_refusal
 
 NODE_NAME = 'softtorque'
 
@@ -55,33 +56,29 @@ class SoftTorqueNode(Node):
         corner = self.declare_parameter(
             'corner', 0.0, ParameterDescriptor(description='rad/s, 0 = derived', read_only=True)
         ).value
-        self.enabled = bool(self.declare_parameter('enabled', True).value)
+        enabled = bool(self.declare_parameter('enabled', True).value)
         problem = self._check_nominal(nominal)
         if problem:
             raise StartupError(problem)
         if not (math.isfinite(corner) and corner >= 0.0):
             raise StartupError(f'parameter corner: must be finite and >= 0 rad/s, got {corner}')
-        self.nominal = float(nominal)
-        self.law = SoftTorque.from_config(cfg, corner or None)
-        self._last_stamp: float | None = None
-        self._last_cmd = self.nominal
+        self.law = StampedSoftTorque(SoftTorque.from_config(cfg, corner or None), nominal, enabled)
         self.add_on_set_parameters_callback(self._on_parameters)
         self._cmd = self.create_publisher(TopDriveCommand, 'top_drive/speed_cmd', command_qos())
         self.create_subscription(TopDriveState, 'top_drive/state', self._on_state, command_qos())
+        law = self.law.law
         self.get_logger().info(
-            f'softtorque: Z = {self.law.impedance:.1f} N m s/rad, corner '
-            f'{self.law.corner:.4f} rad/s, {cfg.top_drive.model} drive (inertia torque of '
-            f'{self.law.string_torque.inertia:g} kg m^2 removed), nominal {self.nominal} rad/s, '
-            f'{"enabled" if self.enabled else "disabled"}'
+            f'softtorque: Z = {law.impedance:.1f} N m s/rad, corner '
+            f'{law.corner:.4f} rad/s, {cfg.top_drive.model} drive (inertia torque of '
+            f'{law.string_torque.inertia:g} kg m^2 removed), nominal {self.law.nominal} rad/s, '
+            f'{"enabled" if enabled else "disabled"}'
         )
 
     def _check_nominal(self, value) -> str:
-        limit = self.config.operation.max_top_speed
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             return f'parameter nominal: expected a number of rad/s, got {value!r}'
-        if not (math.isfinite(value) and 0.0 <= value <= limit):
-            return f'parameter nominal: {value} rad/s is outside [0, {limit}] rad/s'
-        return ''
+        reason = speed_refusal(value, self.config.operation.max_top_speed)
+        return f'parameter nominal: {reason}' if reason else ''
 
     def _on_parameters(self, params: list[Parameter]) -> SetParametersResult:
         for p in params:
@@ -93,26 +90,14 @@ class SoftTorqueNode(Node):
                 return SetParametersResult(successful=False, reason='enabled: expected a bool')
         for p in params:
             if p.name == 'nominal':
-                self.nominal = float(p.value)
+                self.law.nominal = float(p.value)
             elif p.name == 'enabled':
-                if p.value and not self.enabled:
-                    self.law.reset()
-                self.enabled = bool(p.value)
+                self.law.enable(p.value)
         return SetParametersResult(successful=True)
 
     def _on_state(self, msg: TopDriveState) -> None:
-        t = seconds(msg.header.stamp)
-        if self._last_stamp is not None and t < self._last_stamp:
-            self.law.reset()
-            self._last_stamp = None
-        if t != self._last_stamp:
-            if self.enabled:
-                dt = 0.0 if self._last_stamp is None else t - self._last_stamp
-                self._last_cmd = self.law.state_command(self.nominal, msg.torque, msg.speed, dt)
-            else:
-                self._last_cmd = self.nominal
-            self._last_stamp = t
-        cmd = TopDriveCommand(speed=self._last_cmd)
+        speed = self.law.command(seconds(msg.header.stamp), msg.torque, msg.speed)
+        cmd = TopDriveCommand(speed=speed)
         cmd.header.stamp = msg.header.stamp
         cmd.header.frame_id = schemas.FRAME_TOP_DRIVE
         self._cmd.publish(cmd)

@@ -25,7 +25,7 @@ from typing import Any
 
 from drillstring_ros.analysis.summary import RunSummary
 from drillstring_ros.config import Config
-from drillstring_ros.dynamics.evolve import SampleStream, control_steps
+from drillstring_ros.dynamics.evolve import SampleStream
 from drillstring_ros.dynamics.simulator import Simulator, SolverError
 from drillstring_ros.recorders.sinks import OpenSink
 from drillstring_ros.runtime.accounting import Logger, RunStats, Snapshot, Throttle
@@ -253,7 +253,6 @@ class SteppingLoop:
                 paced = None  # resumed at the asked pace, without catching up on the pause
                 continue
             if key != stream_key:
-                control_steps(self.sim.dt, key[0])
                 stream_key, stream = key, self._stream(values)
                 stream.current()  # already published
             if paced != rtf:

@@ -12,6 +12,7 @@ import numpy as np
 from drillstring_ros.analysis.metrics import SlidingMetrics
 from drillstring_ros.config import Config
 from drillstring_ros.controllers.softtorque import SoftTorque
+from drillstring_ros.dynamics.evolve import evolve
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.stream import Metrics, Sample
 
@@ -27,21 +28,21 @@ def run_with_law(
     command is applied ``delay`` control periods later (0: in the next period, as a
     controller in the loop without delay; the nominal speed until then).
     """
-    sim = Simulator(config)
     nominal = config.operation.top_speed
-    s = sim.sample()
     pending = deque([nominal] * delay)
-    out = []
-    for k in range(1, int(round(duration * rate)) + 1):
-        pending.append(
-            nominal
-            if law is None
-            else law.state_command(nominal, s.top_torque, s.top_speed, 1.0 / rate)
-        )
-        setpoint = pending.popleft()
-        s = sim.step(k / rate, setpoint)
-        out.append(s)
-    return out
+    out: list[Sample] = []
+
+    def setpoint() -> float:
+        s = out[-1]
+        if law is None:
+            pending.append(nominal)
+        else:
+            pending.append(law.state_command(nominal, s.top_torque, s.top_speed, 1.0 / rate))
+        return pending.popleft()
+
+    for s, _ in evolve(Simulator(config), rate, until=duration, setpoint=setpoint):
+        out.append(s)  # read by the setpoint of the next period
+    return out[1:]  # the control periods, without the initial state
 
 
 def stick_slip_figures(

@@ -81,7 +81,7 @@ def record(batch: Batch, spec: RecordSpec) -> dict[str, np.ndarray]:
     is taken at the node nearest spec.x_radial. A failed row's record ends at its failure."""
     sim = batch.sims[0]
     node = int(np.argmin(np.abs(sim.node_positions - spec.x_radial)))
-    return batch.record(spec.n_samples, control_steps(sim.dt, 1.0 / spec.sample_dt), node)
+    return batch.record(spec.n_samples, sample_steps(sim.dt, spec), node)
 
 
 _WORKER_BATCH: list[Batch] = []  # this process's batch, kept from call to call
@@ -278,11 +278,10 @@ def _integer(name: str, value, minimum: int) -> int:
     return int(value)
 
 
-def _check_sample_dt(config: Config, spec: RecordSpec) -> None:
-    """ValueError unless spec.sample_dt (s) is a multiple of the integrator's dt."""
-    dt = config.integrator.dt
+def sample_steps(dt: float, spec: RecordSpec) -> int:
+    """Integrator steps of ``dt`` (s) per spec.sample_dt (s); ValueError unless a multiple."""
     try:
-        control_steps(dt, 1.0 / spec.sample_dt)
+        return control_steps(dt, 1.0 / spec.sample_dt)
     except ValueError:
         raise ValueError(
             f'sample_dt must be a multiple of integrator.dt = {dt:g} s, got {spec.sample_dt:g}'
@@ -324,7 +323,7 @@ def run(
             'scheduler needs the dask distributed package: pip install "dask[distributed]"'
         )
     spec = spec or RecordSpec()
-    _check_sample_dt(config, spec)
+    sample_steps(config.integrator.dt, spec)
     tasks = [Task(with_delta(config, 0.0, seed), spec, seed, MEAN_MODEL)]
     realization_config = with_delta(config, delta, seed)
     tasks += [Task(realization_config, spec, seed, i) for i in range(realizations)]

@@ -11,6 +11,7 @@ from drillstring_ros.config import load_config, replace
 from drillstring_ros.controllers.softtorque import (
     CORNER_FRACTION,
     SoftTorque,
+    StampedSoftTorque,
     StringTorque,
     default_corner,
 )
@@ -103,3 +104,22 @@ def test_commands_stay_within_the_accepted_setpoints(cfg):
 def test_bad_law_parameters_are_rejected():
     with pytest.raises(ValueError, match='positive'):
         SoftTorque(0.0, 1.0)
+
+
+def test_stamped_states_repeat_restart_and_pass_the_nominal(cfg):
+    torques = [6.0e3 + 3.0e3 * math.sin(0.7 * k) for k in range(40)]
+    nominal = cfg.operation.top_speed
+    stamped = StampedSoftTorque(SoftTorque.from_config(cfg), nominal)
+    law = SoftTorque.from_config(cfg)
+    for k, torque in enumerate(torques):
+        expected = law.state_command(nominal, torque, nominal, 0.0 if k == 0 else DT)
+        assert stamped.command(k * DT, torque, nominal) == expected
+        assert stamped.command(k * DT, torque + 1e3, nominal) == expected  # same stamp
+    fresh = SoftTorque.from_config(cfg)  # a stamp that goes back: a new filter
+    assert stamped.command(0.0, torques[5], nominal) == fresh.state_command(
+        nominal, torques[5], nominal, 0.0
+    )
+    stamped.enable(False)
+    assert stamped.command(DT, torques[9], nominal) == nominal
+    stamped.enable(True)  # restarts from zero: the first torque gives no correction
+    assert stamped.command(2 * DT, torques[3], nominal) == pytest.approx(nominal, abs=1e-12)

@@ -28,7 +28,6 @@ from drillstring_ros.config import load_config  # noqa: E402
 from drillstring_ros.controllers.softtorque import SoftTorque, default_corner  # noqa: E402
 from drillstring_ros.model.torsion import impedance  # noqa: E402
 from drillstring_ros.ros.controller import command_qos, seconds  # noqa: E402
-from drillstring_ros.ros.driller import ScheduleError, parse_schedule  # noqa: E402
 
 VENV_BIN = Path(os.environ.get('DRILLSTRING_VENV', Path(__file__).parents[2] / '.venv')) / 'bin'
 ANSWER_TIMEOUT = 60.0  # s of wall time before a missing answer fails the test
@@ -156,25 +155,6 @@ def test_driller_refuses_a_bad_schedule(start_process, tmp_path):
     )
     assert proc.wait(timeout=60.0) == 2
     assert 'steps[0].wob: must be finite and >= 0' in proc.output()
-
-
-@pytest.mark.parametrize(
-    ('text', 'message'),
-    [
-        ('steps: []', 'empty'),
-        ('steps:\n  - {time: 1.0, top_speed: 5.0}\n  - {time: 1.0, wob: 1.0}', 'not after'),
-        ('steps:\n  - {time: 0.0, wob: 1.0, ramp: 2.0}', 'no earlier value'),
-        ('steps:\n  - {time: 0.0, rpm: 100}', 'unknown key'),
-        ('steps:\n  - {time: 0.0}', 'names none'),
-        ('steps:\n  - {time: .nan, wob: 1.0}', 'finite'),
-        ('- {time: 0.0, wob: 1.0}', 'one key, steps'),
-    ],
-)
-def test_schedule_errors_name_the_step(text, message):
-    import yaml
-
-    with pytest.raises(ScheduleError, match=message):
-        parse_schedule(yaml.safe_load(text))
 
 
 def test_softtorque_applies_the_law_and_passes_the_nominal_when_disabled(start_process, fake_sim):

@@ -1,19 +1,22 @@
-"""The package's layers, read from the sources: what each folder may import, and file sizes.
+"""The package's layers, read from the sources and from docs/architecture.md: what each folder
+may import, that the page names every module and states these rules, and file sizes.
 
-A layer imports only from the layers below it (docs/architecture.md): config and stream at the
-bottom, then model, dynamics, studies and recorders, and ros, commands and the CLI on top.
-Nothing outside ros/ imports rclpy or a ROS message package; the physics core (model/,
-dynamics/) never imports rerun, mcap, matplotlib or dask.
+A layer imports only from the layers below it: version, stream and config at the bottom, then
+model, analysis, dynamics, studies and recorders, and runtime, ros, commands and the CLI on top.
+Nothing outside ros/ imports rclpy or a ROS message package, and every module of ros/ does; the
+physics core never imports rerun, mcap, matplotlib or dask.
 """
 
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[2] / 'drillstring_ros'
+ARCHITECTURE = PACKAGE.parent / 'docs' / 'architecture.md'
 MAX_LINES = 400
 ROS_MODULES = {
     'rclpy',
@@ -117,3 +120,41 @@ def test_each_module_imports_only_from_the_layers_below(path: Path) -> None:
 def test_no_module_is_longer_than_400_lines(path: Path) -> None:
     lines = len(path.read_text(encoding='utf-8').splitlines())
     assert lines <= MAX_LINES, f'{path.name}: {lines} lines'
+
+
+ROS_FOLDER = sorted(p for p in (PACKAGE / 'ros').glob('*.py') if p.name != '__init__.py')
+
+
+@pytest.mark.parametrize('path', ROS_FOLDER, ids=lambda p: p.name)
+def test_each_module_of_ros_imports_ros(path: Path) -> None:
+    roots = {module.split('.')[0] for module, _ in imports(path)}
+    assert roots & ROS_MODULES, f'ros/{path.name} imports nothing of ROS: it belongs elsewhere'
+
+
+def architecture_sections() -> tuple[str, str]:
+    """(folder table, module list) of docs/architecture.md."""
+    text = ARCHITECTURE.read_text(encoding='utf-8')
+    table = text.split('## Folders and their import rules', 1)[1].split('\n## ', 1)[0]
+    modules = text.split('\n## Modules', 1)[1].split('\n## ', 1)[0]
+    return table, modules
+
+
+def test_the_architecture_page_states_the_folder_rules() -> None:
+    table, _ = architecture_sections()
+    rules = {}
+    for line in table.splitlines():
+        cells = [c.strip() for c in line.strip().strip('|').split('|')]
+        if len(cells) == 3 and cells[0].startswith('`'):
+            folder = cells[0].strip('`').removesuffix('/').removesuffix('.py')
+            rules[folder] = set(re.findall(r'`([a-z_]+)`', cells[2]))
+    assert rules == ALLOWED
+
+
+def test_the_architecture_page_names_every_module_by_its_path() -> None:
+    _, modules = architecture_sections()
+    named = set(re.findall(r'^- `([a-z_/]+\.py)`:', modules, flags=re.MULTILINE))
+    present = {
+        str(p.relative_to(PACKAGE)) for p in sources() if p.name != '__init__.py'
+    } | {'__init__.py'}
+    assert sorted(present - named) == [], 'modules without a line in docs/architecture.md'
+    assert sorted(named - present) == [], 'lines of docs/architecture.md naming no module'

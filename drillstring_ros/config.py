@@ -18,8 +18,7 @@ import yaml
 from drillstring_ros.stream import speed_refusal
 
 INF = math.inf
-# Upper bound of the germ dispersion: sqrt((n + 1) / (n + 5)) for the n = 2 germ, below which
-# E{||G^-1||_F^2} is finite (dynamics.germ).
+# Germ dispersion bound sqrt((n + 1) / (n + 5)), n = 2: E{||G^-1||_F^2} finite (dynamics/bit/).
 DELTA_MAX = math.sqrt(3.0 / 7.0)
 
 
@@ -192,7 +191,8 @@ class Config:
     uncertainty: Uncertainty
 
 
-def _check_number(key: str, value: Any, meta: dict) -> float | int:
+def check_number(key: str, value: Any, meta: dict) -> float | int:
+    """``value`` of ``key`` checked by the range in its field's ``meta``, as at load."""
     integer = meta.get('integer', False)
     if isinstance(value, str):
         try:
@@ -254,7 +254,7 @@ def _value(f: dataclasses.Field, value: Any, key: str):
         if choices and value not in choices:
             raise ConfigError(f'{key}: {value!r} is not one of {", ".join(choices)}')
         return value
-    return _check_number(key, value, dict(f.metadata))
+    return check_number(key, value, dict(f.metadata))
 
 
 _NESTED = {

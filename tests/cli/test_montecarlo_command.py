@@ -117,7 +117,10 @@ def test_json_and_csv_agree(run_dir):
 @pytest.mark.parametrize(
     ('argv', 'message'),
     [
-        (['--delta', '0.7', '--realizations', '2'], r'sqrt\(3/7\)'),
+        (
+            ['--delta', '0.7', '--realizations', '2'],
+            r'uncertainty\.delta',
+        ),
         (['--delta', '0.1', '--realizations', '0'], 'realizations must be an integer >= 1'),
         (['--delta', '0.1', '--realizations', '2', '--duration', '-1'], 'duration must be'),
         (['--delta', '0.1', '--realizations', '2', '--duration', 'nan'], 'duration must be'),
@@ -152,7 +155,11 @@ def test_cli_reports_bad_input_on_one_line(monkeypatch, capsys, tmp_path):
     )
     err = capsys.readouterr().err
     assert code == 2
-    assert err.count('\n') == 1 and 'sqrt(3/7)' in err and err.startswith('drillstring montecarlo')
+    assert (
+        err.count('\n') == 1
+        and 'uncertainty.delta' in err
+        and err.startswith('drillstring montecarlo')
+    )
 
 
 def test_workers_import_the_installed_package_whatever_the_working_directory(tmp_path):

@@ -97,7 +97,7 @@ def test_plain_reset_keeps_the_germ_and_restarts(config, used):
 
 def test_inadmissible_delta_changes_nothing(used):
     before = (used.config, used.germ.copy(), used.time)
-    with pytest.raises(ValueError, match=r'sqrt\(3/7\)'):
+    with pytest.raises(ValueError, match=r'uncertainty\.delta'):
         used.reset(delta=0.7)
     assert used.config == before[0] and used.time == before[2]
     np.testing.assert_array_equal(used.germ, before[1])

@@ -138,7 +138,7 @@ def test_quiet_without_a_terminal(config, capsys):
 
 
 def test_bad_arguments(config):
-    with pytest.raises(ValueError, match=r'sqrt\(3/7\)'):
+    with pytest.raises(ValueError, match=r'uncertainty\.delta'):
         montecarlo.run(config, 0.7, 2, spec=SPEC)
     with pytest.raises(ValueError, match='realizations'):
         montecarlo.run(config, 0.1, 0, spec=SPEC)

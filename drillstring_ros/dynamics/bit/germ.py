@@ -14,20 +14,16 @@ import math
 
 import numpy as np
 
-from drillstring_ros.config import DELTA_MAX
+from drillstring_ros.config import Uncertainty, check_number
 
 N = 2  # size of the germ: (axial speed, rotation speed) of the bit
 
 
 def check_delta(delta: float) -> float:
-    """``delta`` as a float if it is admissible (0 <= delta < sqrt(3/7)), else ValueError."""
-    d = float(delta)
-    if not (0.0 <= d < DELTA_MAX):
-        raise ValueError(
-            f'dispersion delta = {delta!r} is not admissible: need 0 <= delta < sqrt(3/7) '
-            f'= {DELTA_MAX:.6f}'
-        )
-    return d
+    """``delta`` as a float, checked by the configuration's one rule for uncertainty.delta
+    (0 <= delta < sqrt(3/7), as at load): ConfigError, a ValueError naming the key, if not."""
+    meta = Uncertainty.__dataclass_fields__['delta'].metadata
+    return float(check_number('uncertainty.delta', delta, meta))
 
 
 def sample_germ(delta: float, size: int, rng: np.random.Generator) -> np.ndarray:

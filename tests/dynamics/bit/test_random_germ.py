@@ -7,7 +7,8 @@ import pytest
 from scipy import stats
 
 import drillstring_ros as ds
-from drillstring_ros.dynamics.bit.germ import DELTA_MAX, germ_for, sample_germ
+from drillstring_ros.config import DELTA_MAX
+from drillstring_ros.dynamics.bit.germ import germ_for, sample_germ
 
 DELTAS = [0.001, 0.1, 0.3, 0.6]
 N_SAMPLES = 40_000
@@ -110,9 +111,9 @@ def test_tiny_delta_is_near_identity():
 
 @pytest.mark.parametrize('bad', [DELTA_MAX, 0.7, 1.0, -0.1, math.nan, math.inf])
 def test_inadmissible_delta_refused(bad):
-    with pytest.raises(ValueError, match=r'sqrt\(3/7\)'):
+    with pytest.raises(ValueError, match=r'uncertainty\.delta'):
         sample_germ(bad, 10, np.random.default_rng(0))
-    with pytest.raises(ValueError, match=r'sqrt\(3/7\)'):
+    with pytest.raises(ValueError, match=r'uncertainty\.delta'):
         germ_for(bad, 0, 0)
 
 

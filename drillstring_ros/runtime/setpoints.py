@@ -57,16 +57,9 @@ class SetpointIntake:
         stamp = self.node_time()
         with self._lock:
             reason = speed_refusal(speed, self._max_top_speed)
-            ok = not reason
-            if ok:
+            if not reason:
                 self._speed = speed
-            self._counts['accepted' if ok else 'rejected'] += 1
-            rejected = self._counts['rejected']
-        self.record(Command(stamp, speed, ok, header))
-        if not ok and self.throttle.ready('command'):
-            self.log.warning(
-                f'top_drive/speed_cmd rejected: {reason} ({rejected} rejected so far)'
-            )
+        self._answer(Command(stamp, speed, not reason, header), '', 'top_drive/speed_cmd', reason)
 
     def speed_refused(self) -> None:
         """Count a taken speed setpoint the simulator refused (its limit changed since)."""
@@ -89,15 +82,19 @@ class SetpointIntake:
         for stamp, wob, header in wobs:
             try:
                 sim.set_wob_setpoint(wob)
-                ok, reason = True, ''
+                reason = ''
             except ValueError as exc:
-                ok, reason = False, str(exc)
-            with self._lock:
-                self._counts['wob_accepted' if ok else 'wob_rejected'] += 1
-                rejected = self._counts['wob_rejected']
-            self.record(WobCommand(stamp, wob, ok, header))
-            if not ok and self.throttle.ready('wob_command'):
-                self.log.warning(
-                    f'drawworks/wob_cmd rejected: {reason} ({rejected} rejected so far)'
-                )
+                reason = str(exc)
+            event = WobCommand(stamp, wob, not reason, header)
+            self._answer(event, 'wob_', 'drawworks/wob_cmd', reason)
         return speed
+
+    def _answer(self, event: Event, prefix: str, topic: str, reason: str) -> None:
+        """Count (``prefix`` of the counts) and record a command; warn, throttled, when it was
+        refused for ``reason``."""
+        with self._lock:
+            self._counts[f'{prefix}{"rejected" if reason else "accepted"}'] += 1
+            rejected = self._counts[f'{prefix}rejected']
+        self.record(event)
+        if reason and self.throttle.ready(topic):
+            self.log.warning(f'{topic} rejected: {reason} ({rejected} rejected so far)')

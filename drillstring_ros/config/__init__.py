@@ -22,8 +22,7 @@ from drillstring_ros.config.rig import Formation, Hoisting, Layer, check_formati
 from drillstring_ros.stream import speed_refusal
 
 INF = math.inf
-# Upper bound of the germ dispersion: sqrt((n + 1) / (n + 5)) for the n = 2 germ, below which
-# E{||G^-1||_F^2} is finite (dynamics.germ).
+# Germ dispersion bound sqrt((n + 1) / (n + 5)), n = 2: E{||G^-1||_F^2} finite (dynamics/bit/).
 DELTA_MAX = math.sqrt(3.0 / 7.0)
 
 

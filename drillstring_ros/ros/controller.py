@@ -17,7 +17,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-EXIT_OK, EXIT_STARTUP = 0, 2
+from drillstring_ros.runtime.usage import EXIT_OK, EXIT_STARTUP, wants_help
 
 
 class StartupError(RuntimeError):
@@ -39,10 +39,15 @@ def seconds(stamp: Time) -> float:
     return stamp.sec + 1e-9 * stamp.nanosec
 
 
-def run_node(make: Callable[[], Node], argv: list[str] | None = None) -> int:
+def run_node(make: Callable[[], Node], argv: list[str] | None = None, usage: str = '') -> int:
     """Init rclpy with ``argv``, spin the node ``make()`` returns until SIGINT/SIGTERM; returns
-    the exit code (EXIT_STARTUP with a message when the node cannot start)."""
-    rclpy.init(args=sys.argv if argv is None else argv)
+    the exit code (EXIT_STARTUP with a message when the node cannot start). With ``-h`` or
+    ``--help`` it prints ``usage`` and returns 0 without starting anything."""
+    args = sys.argv if argv is None else argv
+    if wants_help(args):
+        print(usage, end='')
+        return EXIT_OK
+    rclpy.init(args=args)
     node = None
     try:
         try:

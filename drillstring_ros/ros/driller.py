@@ -29,6 +29,7 @@ from rclpy.node import Node
 from drillstring_ros.config import read_yaml
 from drillstring_ros.messages import schemas
 from drillstring_ros.ros.controller import StartupError, command_qos, run_node, seconds
+from drillstring_ros.runtime.usage import controller_usage
 
 NODE_NAME = 'driller'
 QUANTITIES = ('top_speed', 'wob')
@@ -166,7 +167,7 @@ class Driller(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``driller`` / ``drillstring-driller``."""
-    return run_node(Driller, argv)
+    return run_node(Driller, argv, controller_usage('drillstring-driller', __doc__))
 
 
 if __name__ == '__main__':

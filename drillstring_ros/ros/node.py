@@ -57,11 +57,11 @@ from drillstring_ros.runtime.diagnostics import DiagnosticsWindow, flatten, summ
 from drillstring_ros.runtime.options import build_config
 from drillstring_ros.runtime.stepping import SteppingLoop
 from drillstring_ros.runtime.transport import udp_only
+from drillstring_ros.runtime.usage import EXIT_STARTUP, sim_usage, wants_help
 from drillstring_ros.stream import Diagnostics, Header, Sample
 
 NODE_NAME = 'drillstring_sim'
 RESET_TIMEOUT = 120.0  # s a ~/reset or ~/step call waits for the stepping thread
-EXIT_STARTUP = 2
 FLUSH_TIMEOUT = 1.0  # s the last messages wait for the subscribers' acknowledgements
 # The executor thread gives the GIL back to the stepping thread within this (s; Python: 5 ms).
 SWITCH_INTERVAL = 0.0005
@@ -275,6 +275,9 @@ def bad_override(args: list[str]) -> str:
 def run(argv: list[str] | None = None) -> int:
     """Run the node until shut down or ``duration``; returns the process exit code."""
     args = sys.argv if argv is None else argv
+    if wants_help(args):
+        print(sim_usage(), end='')
+        return 0
     problem = bad_override(args)
     if problem:
         print(f'{NODE_NAME}: {problem}', file=sys.stderr)

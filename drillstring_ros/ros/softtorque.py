@@ -34,6 +34,7 @@ from drillstring_ros.config import ConfigError, load_config
 from drillstring_ros.controllers.softtorque import SoftTorque
 from drillstring_ros.messages import schemas
 from drillstring_ros.ros.controller import StartupError, command_qos, run_node, seconds
+from drillstring_ros.runtime.usage import controller_usage
 
 NODE_NAME = 'softtorque'
 
@@ -120,7 +121,7 @@ class SoftTorqueNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``softtorque`` / ``drillstring-softtorque``."""
-    return run_node(SoftTorqueNode, argv)
+    return run_node(SoftTorqueNode, argv, controller_usage('drillstring-softtorque', __doc__))
 
 
 if __name__ == '__main__':

@@ -15,6 +15,7 @@ COMMANDS = {
     'simulate': 'one deterministic or stochastic run, as fast as possible',
     'montecarlo': 'Monte Carlo statistics and figures of the stochastic model',
     'replay': 'an MCAP recording into rerun with the live-run layout',
+    'recover': 'a complete MCAP file from the recording of a killed process',
     'stickslip': 'stick-slip map over initial WOB and top-drive speed',
 }
 

@@ -4,7 +4,7 @@ The recording is decoded (mcap_ros2) into the published stream and fed through t
 recorder the node uses: same entities, same blueprint. Without --rrd or --spawn the output
 is FILE.rrd next to the recording; an existing .rrd is refused unless --overwrite.
 Exit codes: 0 replayed, 2 bad input (unreadable recording, refused output, rerun-sdk missing),
-3 the rerun recorder failed (viewer or disk).
+4 the rerun recorder failed (viewer or disk).
 """
 
 from __future__ import annotations

@@ -71,6 +71,15 @@ def open_sinks(
     return sinks
 
 
+def recovery_hint(sinks: list[OpenSink]) -> str:
+    """What to run on the MCAP recordings of ``sinks`` if the process is killed ('' if none)."""
+    paths = [opened.where for opened in sinks if opened.kind == 'mcap']
+    return ''.join(
+        f'; if this process is killed, `drillstring recover {path}` makes its MCAP complete'
+        for path in paths
+    )
+
+
 def _sink(
     kind: str,
     mcap_path: str,

@@ -41,7 +41,7 @@ from drillstring_ros.dynamics.kernel_cache import compile_if_uncached
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.messages import schemas
 from drillstring_ros.recorders.output import exit_code
-from drillstring_ros.recorders.sinks import SinkError, open_sinks
+from drillstring_ros.recorders.sinks import SinkError, open_sinks, recovery_hint
 from drillstring_ros.ros.intake import Intake
 from drillstring_ros.ros.messages import (
     DEPTH,
@@ -225,6 +225,7 @@ class SimNode(Node):
             f'stepping: dt {self._loop.sim.dt:g} s, publish_rate {v["publish_rate"]:g} '
             f'Hz, real_time_factor {v["real_time_factor"]:g}, '
             + (', '.join(f'{o.kind} to {o.where}' for o in self._loop.sinks) or 'not recording')
+            + recovery_hint(self._loop.sinks)
         )
         self._thread.start()
 

@@ -1,8 +1,8 @@
 """rerun imported with a log filter that drops its warning about an .rrd saved without footer.
 
 An .rrd footer is a manifest of every chunk, which rerun keeps in memory until the recording is
-closed: 1.5 to 1.8 kB per chunk; the node sends 60-odd chunks (entities) every 20 s, 20 MB
-per hour at real time. The node's recordings have no end, so they are saved without footer;
+closed: 1.5 to 1.8 kB per chunk; the node sends 60-odd chunks (entities) per send, every 0.5 s
+at real time. The node's recordings have no end, so they are saved without footer;
 rerun reads such an .rrd in order (``rerun rrd verify --check-footers false``), and
 ``rerun rrd optimize`` writes one with a footer. rerun reads its log filter (``RUST_LOG``,
 default warn) once, when it is imported, and warns about the missing footer on every start

@@ -7,7 +7,7 @@ samples or ``flush_interval`` s of wall time, the radial profiles too
 (:mod:`drillstring_ros.recorders.rerun.columns`); contact events are logged when they happen
 and batched by rerun over the same interval.
 
-Mode 'save' writes large chunks (4096 samples or 20 s of wall time), no footer when ``footer``
+Mode 'save' writes chunks of 4096 samples or 0.5 s of wall time, no footer when ``footer``
 is False (the node's unbounded runs: :mod:`~drillstring_ros.recorders.rerun.loader`). After
 each send the .rrd is flushed (a blocking flush, as the MCAP recorder's), so a write failure
 (disk full) becomes ``error`` mid-run; a killed process loses at most the last interval. An
@@ -51,7 +51,7 @@ MODES = ('save', 'spawn', 'connect')
 APPLICATION_ID = 'drillstring_ros'
 DEFAULT_PORT = 9876
 # (batch samples, flush interval s of wall time): large chunks in a file, low latency in a viewer.
-SAVE_BATCH, SAVE_INTERVAL = 4096, 20.0
+SAVE_BATCH, SAVE_INTERVAL = 4096, 0.5
 LIVE_BATCH, LIVE_INTERVAL = 256, 0.25
 FLUSH_TIMEOUT = 10.0  # s; rerun's file writer may hang instead of failing after a write error
 # Streams whose output failed. rerun 0.41 may hang for ever disconnecting, re-targeting or

@@ -25,6 +25,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import stat
 import time
 from pathlib import Path
 
@@ -137,7 +138,8 @@ class McapSink(GuardedSink):
         self._info = info
         self._markers = cdr.Markers(info.node_x, info.borehole_radius)
         self.output.truncate()
-        self._file = os.fdopen(os.dup(self.output.fd), 'wb')  # closed in close()
+        # unbuffered: the writer knows which records reached the file (closed in close())
+        self._file = os.fdopen(os.dup(self.output.fd), 'wb', buffering=0)
         self._writer = ChunkWriter(self._file, self.chunk_size, 'zstd')
         self.chunk_indexes = self._writer.chunk_indexes
         self._writer.start(profile='ros2', library=f'drillstring_ros {info.version}')
@@ -220,10 +222,28 @@ class McapSink(GuardedSink):
 
     def _release(self) -> None:
         if self._file is not None:
+            if self.error is not None and self._writer is not None:
+                self._salvage()
             try:
                 self._file.close()
             except OSError:
                 pass  # the failure that caused this was recorded already
+
+    def _salvage(self) -> None:
+        """After a write failure (disk full): the file cut back to its last whole record, the
+        lost chunk written again in small chunks as far as they fit, then summary and footer
+        if they fit (else the file stays readable in order up to its last whole chunk)."""
+        if not stat.S_ISREG(os.fstat(self._file.fileno()).st_mode):
+            return  # a device (/dev/full): nothing to cut back
+        self._writer.salvage()
+        while True:
+            try:
+                self._finish()
+                return
+            except OSError:  # no room for the summary: give back a chunk
+                if not self._writer.drop_last_chunk():
+                    self._writer.salvage()  # readable in order up to its last whole chunk
+                    return
 
     def _tick(self) -> None:
         if time.monotonic() - self._last_flush >= self.flush_interval:

@@ -12,8 +12,10 @@ indexes, summary offsets), the footer and the closing magic.
 
 from __future__ import annotations
 
+import os
 import struct
 import zlib
+from collections import deque
 from collections.abc import Callable
 from typing import BinaryIO
 
@@ -41,6 +43,9 @@ _MESSAGE = struct.Struct('<BQHIQQ')
 _MESSAGE_FIELDS = _MESSAGE.size - 9
 # Message index record up to its entries: opcode, length, channel, entries byte length.
 _INDEX = struct.Struct('<BQHI')
+SALVAGE_CHUNK = 1 << 16  # bytes of the chunks a failed chunk is written again in
+# The last chunks a writer can take back after a write failure, to make room for the summary.
+RECENT_CHUNKS = 64
 
 
 def compressor(name: str) -> Callable[[bytes], bytes]:
@@ -78,6 +83,10 @@ class ChunkWriter:
         self.channel_counts: dict[int, int] = {}
         self.start_time = 0
         self.end_time = 0
+        self.committed = 0  # file offset after the last record written whole
+        self._reserving = False
+        # the last chunks, not yet in chunk_indexes: (index, messages per channel, times before)
+        self._recent: deque[tuple[ChunkIndex, dict[int, int], int, int]] = deque()
 
     @property
     def message_count(self) -> int:
@@ -92,7 +101,27 @@ class ChunkWriter:
         """The magic and the header record."""
         builder = RecordBuilder()
         Header(profile, library).write(builder)
-        self._stream.write(MCAP0_MAGIC + builder.end())
+        self._write(MCAP0_MAGIC + builder.end())
+
+    def _write(self, data: bytes) -> None:
+        """All of ``data`` (an unbuffered file may take part of it), then ``committed`` is the
+        end of it: the offset up to which the file holds whole records."""
+        self._put(data)
+        end = self._stream.tell()
+        if self._reserving:  # salvage: write only what leaves room for the summary after it
+            self._put(bytes(self._summary_room()))
+            self._truncate(end)
+        self.committed = end
+
+    def _put(self, data: bytes) -> None:
+        view = memoryview(data)
+        while view:
+            view = view[self._stream.write(view) :]
+
+    def _summary_room(self) -> int:
+        """Bytes the summary, footer and the rosbag2 metadata may need, with a margin."""
+        recent = 200 * len(self._recent)
+        return self.chunk_indexes.nbytes + recent + sum(len(s.data) for s in self._schemas) + 16384
 
     def register_schema(self, name: str, encoding: str, data: bytes) -> int:
         """A schema (written with the next chunk); its id."""
@@ -123,7 +152,7 @@ class ChunkWriter:
         self._write_chunk()
         offset = self._stream.tell()
         record = _record(Metadata(name=name, metadata=data))
-        self._stream.write(record)
+        self._write(record)
         self._metadata_indexes.append(MetadataIndex(offset=offset, length=len(record), name=name))
 
     def add_message(self, channel_id: int, ns: int, data: bytes) -> None:
@@ -147,13 +176,13 @@ class ChunkWriter:
         self._write_chunk()
         builder = RecordBuilder()
         DataEnd(0).write(builder)
-        self._stream.write(builder.end())
+        self._write(builder.end())
         summary_start = self._stream.tell()
         groups = [
             (Opcode.SCHEMA, self._schemas),
             (Opcode.CHANNEL, self._channels),
             (Opcode.STATISTICS, [self._statistics()]),
-            (Opcode.CHUNK_INDEX, self.chunk_indexes),
+            (Opcode.CHUNK_INDEX, [*self.chunk_indexes, *(r[0] for r in self._recent)]),
             (Opcode.ATTACHMENT_INDEX, []),
             (Opcode.METADATA_INDEX, self._metadata_indexes),
         ]
@@ -172,7 +201,9 @@ class ChunkWriter:
             struct.pack('<BQQQ', Opcode.FOOTER, 20, summary_start, offsets_start), crc
         )
         footer = _record(Footer(summary_start, offsets_start, crc))
-        self._stream.write(summary + footer + MCAP0_MAGIC)
+        self._write(summary + footer + MCAP0_MAGIC)
+        while self._recent:
+            self.chunk_indexes.append(self._recent.popleft()[0])
 
     def _statistics(self) -> Statistics:
         return Statistics(
@@ -181,7 +212,7 @@ class ChunkWriter:
             channel_count=len(self._channels),
             attachment_count=0,
             metadata_count=len(self._metadata_indexes),
-            chunk_count=len(self.chunk_indexes),
+            chunk_count=self.chunks,
             message_start_time=self.start_time,
             message_end_time=self.end_time,
             channel_message_counts=dict(self.channel_counts),
@@ -194,8 +225,6 @@ class ChunkWriter:
             return
         start = min(min(i[0::2]) for i in used.values())
         end = max(max(i[0::2]) for i in used.values())
-        self.start_time = min(self.start_time, start) if self.chunk_indexes else start
-        self.end_time = max(self.end_time, end)
         data = bytes(self._chunk)
         compressed = self._compress(data)
         chunk = _record(
@@ -217,24 +246,81 @@ class ChunkWriter:
             size = 8 * len(entries)
             indexes += _INDEX.pack(Opcode.MESSAGE_INDEX, 6 + size, channel, size)
             indexes += struct.pack(f'<{len(entries)}Q', *entries)
-            self.channel_counts[channel] += len(entries) // 2
+        self._write(chunk + indexes)
+        # only a chunk written whole is counted and indexed (a failed one stays in progress)
+        counts = {channel: len(entries) // 2 for channel, entries in used.items()}
+        times = (self.start_time, self.end_time)
+        self.start_time = min(self.start_time, start) if self.chunks else start
+        self.end_time = max(self.end_time, end)
+        for channel, entries in used.items():
+            self.channel_counts[channel] += counts[channel]
             entries.clear()
-        self._stream.write(chunk)
-        self._stream.write(indexes)
-        self.chunk_indexes.append(
-            ChunkIndex(
-                message_start_time=start,
-                message_end_time=end,
-                chunk_start_offset=chunk_offset,
-                chunk_length=len(chunk),
-                message_index_offsets=offsets,
-                message_index_length=len(indexes),
-                compression=self._compression,
-                compressed_size=len(compressed),
-                uncompressed_size=len(data),
-            )
+        index = ChunkIndex(
+            message_start_time=start,
+            message_end_time=end,
+            chunk_start_offset=chunk_offset,
+            chunk_length=len(chunk),
+            message_index_offsets=offsets,
+            message_index_length=len(indexes),
+            compression=self._compression,
+            compressed_size=len(compressed),
+            uncompressed_size=len(data),
         )
+        self._recent.append((index, counts, *times))
+        if len(self._recent) > RECENT_CHUNKS:
+            self.chunk_indexes.append(self._recent.popleft()[0])
         self._chunk = bytearray()
+
+    @property
+    def chunks(self) -> int:
+        """Chunks written whole so far."""
+        return len(self.chunk_indexes) + len(self._recent)
+
+    def drop_last_chunk(self) -> bool:
+        """Take the last chunk written back out of the file (room for the summary after a
+        write failure); False when none of the recent ones is left."""
+        if not self._recent:
+            return False
+        index, counts, self.start_time, self.end_time = self._recent.pop()
+        for channel, n in counts.items():
+            self.channel_counts[channel] -= n
+        offset = index.chunk_start_offset
+        self._metadata_indexes = [m for m in self._metadata_indexes if m.offset < offset]
+        self._truncate(offset)
+        self.committed = offset
+        return True
+
+    def salvage(self, piece: int = SALVAGE_CHUNK) -> None:
+        """After a failed write (disk full): cut the file back to its last whole record and
+        write the chunk in progress again in chunks of about ``piece`` bytes as far as they
+        fit with room for the summary after them, so that ``finish`` fits; at most what
+        did not fit is lost. The stream must be an unbuffered regular file."""
+        self._truncate(self.committed)
+        chunk, pending = self._chunk, self._index
+        entries = sorted(
+            (offset, channel, ns)
+            for channel, index in pending.items()
+            for ns, offset in zip(index[0::2], index[1::2], strict=True)
+        )
+        prefix = entries[0][0] if entries else len(chunk)
+        self._chunk = bytearray(chunk[:prefix])  # schemas and channels not yet written
+        self._index = {channel: [] for channel in pending}
+        size, self._chunk_size, self._reserving = self._chunk_size, piece, True
+        try:
+            ends = [offset for offset, _, _ in entries[1:]] + [len(chunk)]
+            for (offset, channel, ns), stop in zip(entries, ends, strict=True):
+                self.add_message(channel, ns, bytes(chunk[offset + _MESSAGE.size : stop]))
+            self._write_chunk()
+        except OSError:  # no room for more: the pieces written stay
+            self._truncate(self.committed)
+            self._chunk, self._index = bytearray(), {channel: [] for channel in pending}
+        finally:
+            self._chunk_size, self._reserving = size, False
+
+    def _truncate(self, offset: int) -> None:
+        """Cut the file back to ``offset``."""
+        os.ftruncate(self._stream.fileno(), offset)
+        self._stream.seek(offset)
 
 
 def _record(record: object) -> bytes:

@@ -483,11 +483,15 @@ def test_disk_full_mid_run_keeps_what_was_written(tmp_path):
     written, error = out.stdout.split(' ', 1)
     assert 'File too large' in error
     assert path.stat().st_size <= 150_000
+    with path.open('rb') as f:  # cut back to whole records, then summary and footer
+        summary = make_reader(f).get_summary()
     stamps = [t for topic, t in readable(path) if topic == '/bit/state']
-    # Every complete chunk before the failure is readable: at most one chunk is lost.
+    assert summary.statistics.channel_message_counts[1] == len(stamps)
+    # Contiguous from the start; lost: the failed chunk and the last chunks given back to make
+    # room for the summary (its schemas alone are 26 kB of the 150 kB).
     assert len(stamps) == round(stamps[-1] * 1e-7)
-    per_chunk = 16_000 / 250  # samples per chunk (>= 250 bytes of records per sample)
-    assert int(written) - per_chunk <= len(stamps) <= int(written)
+    print(f'{written} samples written before the error, {len(stamps)} in the complete file')
+    assert int(written) // 2 <= len(stamps) <= int(written)
 
 
 def test_close_requested_inside_a_write_runs_after_it(tmp_path):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
@@ -199,30 +200,46 @@ def _check_number(key: str, value: Any, meta: dict) -> float | int:
             pass
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         kind = 'an integer' if integer else 'a number'
-        raise ConfigError(f'{key}: expected {kind}, got {value!r}')
+        raise ConfigError(f'{key}: expected {kind}, got {shown(value)}')
     if integer and not float(value).is_integer():
-        raise ConfigError(f'{key}: expected an integer, got {value!r}')
+        raise ConfigError(f'{key}: expected an integer, got {shown(value)}')
     if not math.isfinite(value):
-        raise ConfigError(f'{key}: must be finite, got {value!r}')
+        raise ConfigError(f'{key}: must be finite, got {shown(value)}')
     lo, hi, lo_open, hi_open = meta['range']
     if (value < lo or (lo_open and value == lo)) or (value > hi or (hi_open and value == hi)):
         left = '(' if lo_open else '['
         right = ')' if hi_open else ']'
         unit = f' {meta["unit"]}' if meta.get('unit') else ''
         raise ConfigError(
-            f'{key}: {value!r} is outside the allowed range {left}{lo}, {hi}{right}{unit}'
+            f'{key}: {shown(value)} is outside the allowed range {left}{lo}, {hi}{right}{unit}'
         )
     return int(value) if integer else float(value)
 
 
+_NAME = re.compile(r'[A-Za-z0-9_.+-]{1,40}')
+
+
+def shown(value: Any) -> str:
+    """A value of a file as an error message may show it: numbers, booleans and short names as
+    they are, anything else by its kind and size (an error never echoes a file's text)."""
+    if value is None or isinstance(value, bool | int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return repr(value) if _NAME.fullmatch(value) else f'a string of {len(value)} characters'
+    if isinstance(value, dict | list | tuple):
+        return f'a {"mapping" if isinstance(value, dict) else "list"} of {len(value)} items'
+    return f'a {type(value).__name__}'
+
+
 def _build(cls: type, data: Any, key: str):
     if not isinstance(data, dict):
-        raise ConfigError(f'{key or "configuration"}: expected a mapping, got {data!r}')
+        raise ConfigError(f'{key or "configuration"}: expected a mapping, got {shown(data)}')
     known = {f.name: f for f in fields(cls)}
     unknown = sorted(set(data) - set(known))
     if unknown:
         where = f'{key}.' if key else ''
-        raise ConfigError(f'{where}{unknown[0]}: unknown key (allowed: {", ".join(known)})')
+        name = unknown[0] if _NAME.fullmatch(str(unknown[0])) else shown(unknown[0])
+        raise ConfigError(f'{where}{name}: unknown key (allowed: {", ".join(known)})')
     values = {}
     for name, f in known.items():
         sub = f'{key}.{name}' if key else name
@@ -237,20 +254,20 @@ def _value(f: dataclasses.Field, value: Any, key: str):
     if kind.startswith('tuple['):
         item = {'Section': Section, 'Stabilizer': Stabilizer}[kind[6:].split(',')[0].strip(' ]')]
         if not isinstance(value, list):
-            raise ConfigError(f'{key}: expected a list, got {value!r}')
+            raise ConfigError(f'{key}: expected a list, got {shown(value)}')
         return tuple(_build(item, v, f'{key}[{i}]') for i, v in enumerate(value))
     if kind in _NESTED:
         return _build(_NESTED[kind], value, key)
     if kind == 'bool':
         if not isinstance(value, bool):
-            raise ConfigError(f'{key}: expected true or false, got {value!r}')
+            raise ConfigError(f'{key}: expected true or false, got {shown(value)}')
         return value
     if kind == 'str':
         choices = f.metadata.get('choices')
         if not isinstance(value, str) or not value:
-            raise ConfigError(f'{key}: expected a non-empty string, got {value!r}')
+            raise ConfigError(f'{key}: expected a non-empty string, got {shown(value)}')
         if choices and value not in choices:
-            raise ConfigError(f'{key}: {value!r} is not one of {", ".join(choices)}')
+            raise ConfigError(f'{key}: {shown(value)} is not one of {", ".join(choices)}')
         return value
     return _check_number(key, value, dict(f.metadata))
 
@@ -336,7 +353,7 @@ def default_dict() -> dict:
 def config_from_dict(data: dict) -> Config:
     """Validate a mapping (merged over the defaults) into a Config."""
     if not isinstance(data, dict):
-        raise ConfigError(f'configuration: expected a mapping, got {data!r}')
+        raise ConfigError(f'configuration: expected a mapping, got {shown(data)}')
     cfg = _build(Config, _merge(default_dict(), data), '')
     _cross_checks(cfg)
     return cfg

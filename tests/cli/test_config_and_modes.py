@@ -193,3 +193,21 @@ def test_cli_modes_into_a_closed_pipe_ends_silently(flag):
         os.close(write)
     assert proc.stderr == ''
     assert proc.returncode == 128 + signal.SIGPIPE
+
+
+@pytest.mark.parametrize(
+    'text',
+    [
+        'root:$6$saltsalt$SECRETHASH:19000:0:99999:7:::\ndaemon:*:19000:0:99999:7:::\n',
+        'geometry: root:$6$saltsalt$SECRETHASH\n',
+        'operation: {top_speed: root:$6$SECRETHASH}\n',
+        'geometry: [SECRETHASH, 2]\n',
+    ],
+)
+def test_configuration_errors_never_echo_the_file(tmp_path, capsys, text):
+    path = tmp_path / 'shadow'
+    path.write_text(text)
+    assert cli.main(['simulate', '--config', str(path), '--duration', '0.1']) == 2
+    err = capsys.readouterr().err
+    assert 'configuration error' in err
+    assert 'SECRET' not in err and '$6$' not in err, err

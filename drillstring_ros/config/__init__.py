@@ -15,7 +15,7 @@ from typing import Any
 
 import yaml
 
-from drillstring_ros.config.kinds import ConfigError, check_number
+from drillstring_ros.config.kinds import SHORT_NAME, ConfigError, check_number, shown
 from drillstring_ros.config.kinds import integer as _int
 from drillstring_ros.config.kinds import number as _num
 from drillstring_ros.config.rig import Formation, Hoisting, Layer, check_formation
@@ -189,12 +189,13 @@ class Config:
 
 def _build(cls: type, data: Any, key: str):
     if not isinstance(data, dict):
-        raise ConfigError(f'{key or "configuration"}: expected a mapping, got {data!r}')
+        raise ConfigError(f'{key or "configuration"}: expected a mapping, got {shown(data)}')
     known = {f.name: f for f in fields(cls)}
     unknown = sorted(set(data) - set(known))
     if unknown:
         where = f'{key}.' if key else ''
-        raise ConfigError(f'{where}{unknown[0]}: unknown key (allowed: {", ".join(known)})')
+        name = unknown[0] if SHORT_NAME.fullmatch(str(unknown[0])) else shown(unknown[0])
+        raise ConfigError(f'{where}{name}: unknown key (allowed: {", ".join(known)})')
     values = {}
     for name, f in known.items():
         sub = f'{key}.{name}' if key else name
@@ -215,20 +216,20 @@ def _value(f: dataclasses.Field, value: Any, key: str):
         items = {'Section': Section, 'Stabilizer': Stabilizer, 'Layer': Layer}
         item = items[kind[6:].split(',')[0].strip(' ]')]
         if not isinstance(value, list):
-            raise ConfigError(f'{key}: expected a list, got {value!r}')
+            raise ConfigError(f'{key}: expected a list, got {shown(value)}')
         return tuple(_build(item, v, f'{key}[{i}]') for i, v in enumerate(value))
     if kind in _NESTED:
         return _build(_NESTED[kind], value, key)
     if kind == 'bool':
         if not isinstance(value, bool):
-            raise ConfigError(f'{key}: expected true or false, got {value!r}')
+            raise ConfigError(f'{key}: expected true or false, got {shown(value)}')
         return value
     if kind == 'str':
         choices = f.metadata.get('choices')
         if not isinstance(value, str) or not value:
-            raise ConfigError(f'{key}: expected a non-empty string, got {value!r}')
+            raise ConfigError(f'{key}: expected a non-empty string, got {shown(value)}')
         if choices and value not in choices:
-            raise ConfigError(f'{key}: {value!r} is not one of {", ".join(choices)}')
+            raise ConfigError(f'{key}: {shown(value)} is not one of {", ".join(choices)}')
         return value
     return check_number(key, value, dict(f.metadata))
 
@@ -313,7 +314,7 @@ def default_dict() -> dict:
 def config_from_dict(data: dict) -> Config:
     """Validate a mapping (merged over the defaults) into a Config."""
     if not isinstance(data, dict):
-        raise ConfigError(f'configuration: expected a mapping, got {data!r}')
+        raise ConfigError(f'configuration: expected a mapping, got {shown(data)}')
     cfg = _build(Config, _merge(default_dict(), data), '')
     _cross_checks(cfg)
     check_formation(cfg.formation)

@@ -4,6 +4,7 @@ check, with the error every configuration problem raises (one line naming the ke
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import field
 from typing import Any
 
@@ -24,6 +25,23 @@ def integer(lo: int, hi: int = 10**9):
     return field(metadata={'range': (lo, hi, False, False), 'integer': True})
 
 
+SHORT_NAME = re.compile(r'[A-Za-z0-9_.+-]{1,40}')
+
+
+def shown(value: Any) -> str:
+    """A value of a file as an error message may show it: numbers, booleans and short names as
+    they are, anything else by its kind and size (an error never echoes a file's text)."""
+    if value is None or isinstance(value, bool | int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return (
+            repr(value) if SHORT_NAME.fullmatch(value) else f'a string of {len(value)} characters'
+        )
+    if isinstance(value, dict | list | tuple):
+        return f'a {"mapping" if isinstance(value, dict) else "list"} of {len(value)} items'
+    return f'a {type(value).__name__}'
+
+
 def check_number(key: str, value: Any, meta: dict) -> float | int:
     """``value`` of key ``key`` as the number its field's metadata ``meta`` asks for;
     ConfigError (one line naming the key and the range) otherwise."""
@@ -35,17 +53,17 @@ def check_number(key: str, value: Any, meta: dict) -> float | int:
             pass
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         kind = 'an integer' if whole else 'a number'
-        raise ConfigError(f'{key}: expected {kind}, got {value!r}')
+        raise ConfigError(f'{key}: expected {kind}, got {shown(value)}')
     if whole and not float(value).is_integer():
-        raise ConfigError(f'{key}: expected an integer, got {value!r}')
+        raise ConfigError(f'{key}: expected an integer, got {shown(value)}')
     if not math.isfinite(value):
-        raise ConfigError(f'{key}: must be finite, got {value!r}')
+        raise ConfigError(f'{key}: must be finite, got {shown(value)}')
     lo, hi, lo_open, hi_open = meta['range']
     if (value < lo or (lo_open and value == lo)) or (value > hi or (hi_open and value == hi)):
         left = '(' if lo_open else '['
         right = ')' if hi_open else ']'
         unit = f' {meta["unit"]}' if meta.get('unit') else ''
         raise ConfigError(
-            f'{key}: {value!r} is outside the allowed range {left}{lo}, {hi}{right}{unit}'
+            f'{key}: {shown(value)} is outside the allowed range {left}{lo}, {hi}{right}{unit}'
         )
     return int(value) if whole else float(value)

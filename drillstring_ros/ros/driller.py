@@ -16,6 +16,7 @@ from rclpy.node import Node
 from drillstring_ros.controllers.driller import ScheduleError, load_schedule
 from drillstring_ros.messages import schemas
 from drillstring_ros.ros.controller import StartupError, command_qos, run_node, seconds
+from drillstring_ros.runtime.usage import controller_usage
 
 NODE_NAME = 'driller'
 
@@ -53,7 +54,7 @@ class Driller(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``driller`` / ``drillstring-driller``."""
-    return run_node(Driller, argv)
+    return run_node(Driller, argv, controller_usage('drillstring-driller', __doc__))
 
 
 if __name__ == '__main__':

@@ -38,7 +38,7 @@ from drillstring_ros.dynamics.kernel_cache import compile_if_uncached
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.messages import schemas
 from drillstring_ros.recorders.output import exit_code
-from drillstring_ros.recorders.sinks import SinkError, open_sinks
+from drillstring_ros.recorders.sinks import SinkError, open_sinks, recovery_hint
 from drillstring_ros.ros.intake import Intake
 from drillstring_ros.ros.messages import (
     DEPTH,
@@ -56,11 +56,11 @@ from drillstring_ros.runtime.options import build_config
 from drillstring_ros.runtime.sim_states import SimulationStates
 from drillstring_ros.runtime.stepping import SteppingLoop
 from drillstring_ros.runtime.transport import udp_only
+from drillstring_ros.runtime.usage import EXIT_STARTUP, sim_usage, wants_help
 from drillstring_ros.stream import Diagnostics, Header, Sample
 
 NODE_NAME = 'drillstring_sim'
 CONTROL_THREADS = 4  # threads of the simulator control's executor
-EXIT_STARTUP = 2
 FLUSH_TIMEOUT = 1.0  # s the last messages wait for the subscribers' acknowledgements
 # The executor thread gives the GIL back to the stepping thread within this (s; Python: 5 ms).
 SWITCH_INTERVAL = 0.0005
@@ -208,6 +208,7 @@ class SimNode(Node):
             f'stepping: dt {self._loop.sim.dt:g} s, publish_rate {v["publish_rate"]:g} '
             f'Hz, real_time_factor {v["real_time_factor"]:g}, '
             + (', '.join(f'{o.kind} to {o.where}' for o in self._loop.sinks) or 'not recording')
+            + recovery_hint(self._loop.sinks)
         )
         self._thread.start()
 
@@ -258,6 +259,9 @@ def bad_override(args: list[str]) -> str:
 def run(argv: list[str] | None = None) -> int:
     """Run the node until shut down or ``duration``; returns the process exit code."""
     args = sys.argv if argv is None else argv
+    if wants_help(args):
+        print(sim_usage(), end='')
+        return 0
     problem = bad_override(args)
     if problem:
         print(f'{NODE_NAME}: {problem}', file=sys.stderr)

@@ -49,6 +49,7 @@ ALLOWED = {
     | {'model', 'analysis', 'dynamics', 'controllers', 'messages', 'recorders', 'runtime'},
     'commands': _CORE
     | {'model', 'analysis', 'dynamics', 'studies', 'messages', 'recorders', 'runtime'},
+    'envs': _CORE | {'model', 'analysis', 'dynamics', 'controllers'},
     'cli': _CORE | {'commands'},
 }
 TOP_LEVEL: set[str] = set()  # names any layer may import from the package root: none
@@ -90,10 +91,10 @@ def test_the_package_has_about_ten_entries_each_a_concept() -> None:
     entries = sorted(
         p.name for p in PACKAGE.iterdir() if p.name not in ('__pycache__', '__init__.py')
     )
-    assert len(entries) <= 16, entries
+    assert len(entries) <= 17, entries
     for folder in (
         'model', 'analysis', 'dynamics', 'controllers', 'studies', 'messages', 'recorders',
-        'runtime', 'ros', 'commands',
+        'runtime', 'ros', 'commands', 'envs',
     ):
         assert (PACKAGE / folder / '__init__.py').is_file(), folder
 

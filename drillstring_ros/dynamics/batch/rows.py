@@ -4,7 +4,8 @@ A Batch holds the state of R simulators of the same configuration (they differ i
 seed, realization, delta) as rows of shared arrays; each simulator steps its own row in place,
 so a row whose batched step fails is retried alone by its simulator (``Simulator.step``'s step
 halving). A row that cannot be recovered is failed: it keeps its last good state and its
-error, and the others go on. Batches run at a constant WOB setpoint.
+error, and the others go on. Each row has its own top-drive speed setpoint
+(``set_setpoints``); batches run at a constant WOB setpoint.
 """
 
 from __future__ import annotations
@@ -58,10 +59,33 @@ class Batch:
         self._args = None
         self.errors = [None] * len(self.sims)
         self.failed_at[:] = np.nan
-        for r, (seed, realization, delta) in enumerate(germs):
-            self.sims[r].reset(seed=seed, realization=realization, delta=delta)
-            self._bind(r)
-            self.failed[r] = False
+        for r, germ in enumerate(germs):
+            self.reset_row(r, germ)
+
+    def reset_row(self, r: int, germ: tuple[int, int, float]) -> None:
+        """Row r back to the initial state of (seed, realization, delta) ``germ``, running;
+        the other rows keep their state."""
+        seed, realization, delta = germ
+        self.sims[r].reset(seed=seed, realization=realization, delta=delta)
+        self._bind(r)
+        self.failed[r] = False
+        self.errors[r] = None
+        self.failed_at[r] = np.nan
+        self._args = None  # its germ changed
+
+    def set_setpoints(self, speeds: np.ndarray) -> None:
+        """Top-drive speed setpoint of each row, rad/s (R,): ``Simulator.set_setpoint``'s
+        checks, a ValueError naming the first bad row and no setpoint changed."""
+        speeds = np.asarray(speeds, dtype=float)
+        if speeds.shape != (len(self.sims),):
+            raise ValueError(f'setpoints: expected shape ({len(self.sims)},), got {speeds.shape}')
+        before = self.rows['_st'][:, slot.SETPOINT].copy()
+        for r, speed in enumerate(speeds.tolist()):
+            try:
+                self.sims[r].set_setpoint(speed)
+            except ValueError as exc:
+                self.rows['_st'][:, slot.SETPOINT] = before
+                raise ValueError(f'row {r}: {exc}') from None
 
     @property
     def germs(self) -> np.ndarray:

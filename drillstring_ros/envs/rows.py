@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from threadpoolctl import ThreadpoolController
 
 from drillstring_ros.analysis.metrics import default_window, severity
 from drillstring_ros.config import Config
@@ -38,6 +39,10 @@ ACTIONS = (('top_speed_setpoint', 'max_top_speed'),)
 SEVERITY_CAP = 2.0
 MAX_SEED = 2**32 - 1
 RECORDED_NODE = 0  # the batch's record needs a node for its lateral signal (unused here)
+# Resets and steps run on one BLAS thread (the products are at most 167 x 167): idle BLAS
+# threads competing on a busy machine cost up to 25 times the CPU time of a reset (measured:
+# 110 ms against 4 ms on 2 loaded cores). Scoped, so that the user's own BLAS is not limited.
+BLAS = ThreadpoolController()
 
 
 def severity_penalty(low: float, high: float, mean: float) -> float:
@@ -126,7 +131,10 @@ class EnvRows:
         """Row r at the start of an episode with the germ (seed, 0, delta); ``options``:
         ``delta`` (the dispersion, default the last one), ``setpoint`` (rad/s, the top-drive
         setpoint from t = 0; default the configured top speed). Returns its observation."""
-        options = options or {}
+        with BLAS.limit(limits=1, user_api='blas'):
+            return self._reset_row(r, seed, options or {})
+
+    def _reset_row(self, r: int, seed: int, options: dict) -> np.ndarray:
         unknown = set(options) - {'delta', 'setpoint'}
         if unknown:
             raise ValueError(f'unknown reset options {sorted(unknown)}: delta, setpoint')
@@ -164,6 +172,10 @@ class EnvRows:
         end or a solver failure), and the info arrays: rop (m/s, mean over the period),
         severity, reward_rop, reward_severity, time (s), clipped, failure (SolverError text,
         '' for a row that runs)."""
+        with BLAS.limit(limits=1, user_api='blas'):
+            return self._step(actions, idle)
+
+    def _step(self, actions: np.ndarray, idle: np.ndarray) -> dict:
         batch = self.batch
         actions, clipped = self.checked_actions(actions)
         setpoints = batch.rows['_st'][:, slot.SETPOINT].copy()
@@ -176,12 +188,11 @@ class EnvRows:
         speeds = record['bit_speed'][:, 1:]
         self._push(speeds)
         rop = record['rop'][:, 1:].mean(axis=1)
-        penalty = np.array(
-            [
-                severity_penalty(np.nanmin(w), np.nanmax(w), np.nanmean(w))
-                for w in self._speeds.tolist()
-            ]
+        w = self._speeds
+        figures = zip(
+            *(f(w, axis=1).tolist() for f in (np.nanmin, np.nanmax, np.nanmean)), strict=True
         )
+        penalty = np.array([severity_penalty(*f) for f in figures])
         self._periods[~idle] += 1
         newly_failed = batch.failed & ~was_failed
         reward_rop = rop / self.rop_scale

@@ -15,7 +15,7 @@ import drillstring_ros as ds
 from drillstring_ros.analysis.metrics import SlidingMetrics
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.envs import ENV_ID, DrillStringEnv, DrillStringVectorEnv
-from drillstring_ros.envs.rows import GROUND_TRUTH, SURFACE
+from drillstring_ros.envs.rows import BLAS, GROUND_TRUTH, SURFACE
 
 DELTA = 0.1
 SHORT = {'episode_length': 0.4, 'delta': DELTA}  # 4 control periods of 0.1 s
@@ -75,7 +75,14 @@ def test_vector_rows_are_single_envs_run_alone_bit_for_bit():
     assert len({tuple(trace[3][0][r]) for r in range(rows)}) == rows  # the rows differ
 
 
-def test_the_reward_is_the_rop_and_the_severity_of_a_plain_run():
+@pytest.fixture
+def one_blas_thread():
+    """The plain run on one BLAS thread, as the env's: the same arithmetic, bit for bit."""
+    with BLAS.limit(limits=1, user_api='blas'):
+        yield
+
+
+def test_the_reward_is_the_rop_and_the_severity_of_a_plain_run(one_blas_thread):
     """The severity against ``SlidingMetrics`` fed every step of a Simulator run alone."""
     config = ds.load_config()
     period, window, setpoint = 0.1, 0.25, 6.0

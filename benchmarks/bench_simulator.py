@@ -32,17 +32,15 @@ REPEAT = 5000  # calls per timed compiled loop
 
 
 @njit
-def _kernel_loop(n, d, vel, acc, packed, sections, contact, flags, work, touching):
+def _kernel_loop(n, d, vel, acc, tables, touching):
     for _ in range(n):
-        nodal_forces(d, vel, acc, packed, sections, contact, flags, work, touching)
+        nodal_forces(d, vel, acc, tables, touching)
 
 
 @njit
-def _forces_loop(n, fields, force_args, touching, out, work):
+def _forces_loop(n, fields, tables, touching, out, work):
     for _ in range(n):
-        nodal_forces_rows_into(
-            fields[0:1], fields[1:2], fields[2:3], *force_args, touching, out, work
-        )
+        nodal_forces_rows_into(fields[0:1], fields[1:2], fields[2:3], tables, touching, out, work)
 
 
 @njit
@@ -58,9 +56,9 @@ def _fields_loop(n, q, v, a, fam):
 
 
 @njit
-def _solve_loop(n, blocks, idx, x, out, work):
+def _solve_loop(n, blocks, modes, x, out, work):
     for _ in range(n):
-        block_rows_into(blocks, idx, x, out, work)
+        block_rows_into(blocks, modes, x, out, work)
 
 
 @njit
@@ -88,12 +86,11 @@ def floor_per_step(sim, iterations: float) -> tuple[float, float]:
     """Floating-point work of one step (flop) and its time (s) at this core's dense
     matrix-matrix rate (the floor: every product as fast as a well-blocked gemm)."""
     f = sim.forces
-    fam = f.fam
-    phi = fam.phi_axial.size + fam.phi_torsional.size
-    phi += fam.phi_lateral.size + fam.phi_lateral[:, : fam.lateral_z.size].size
-    ops = sim._operators(sim.dt)
-    pb = ops.P_blocks
-    blocks = sum(b.size for b in pb[:4]) + (pb[2].size if pb[3].size == 0 else 0)
+    modes = f.modes
+    phi = modes.phi_axial.size + modes.phi_torsional.size
+    phi += modes.phi_lateral.size + modes.phi_lateral[:, : modes.lateral_z.size].size
+    pb = sim.step_model(sim.dt).operators.solution
+    blocks = sum(b.size for b in pb[:4]) + (pb.lateral_y.size if pb.lateral_z.size == 0 else 0)
     products = 2 * (phi + phi + blocks)  # nodal displacement of the iterate, forces back, solve
     kernel = KERNEL_FLOPS_PER_POINT * f.weights.size
     history = 2 * 2 * blocks
@@ -113,7 +110,7 @@ def batched(cfg, duration: float, sizes: tuple[int, ...]) -> None:
     first = ds.Simulator(cfg)
     print(f'batched realizations (delta 0.1, {duration:g} s, CPU time of this thread):')
     for size in sizes:
-        sims = [first] + [ds.Simulator(cfg, basis=first.basis) for _ in range(size - 1)]
+        sims = [first] + [ds.Simulator(cfg, reduced=first.reduced) for _ in range(size - 1)]
         batch = Batch(sims)
         batch.reset([(1, i, 0.1) for i in range(size)])
         batch.advance(1)  # compile / load the cached kernel
@@ -159,23 +156,22 @@ def main() -> None:
         step_cost = wall / steps
 
         f = sim.forces
-        fam = tuple(f.fam)
-        q, v, a = sim._q.copy(), sim._v.copy(), sim._a.copy()
-        fields = nodal_fields(q, v, a, fam)
+        modes = f.modes
+        q, v, a = sim.state.q.copy(), sim.state.v.copy(), sim.state.a.copy()
+        fields = nodal_fields(q, v, a, modes)
         touch = np.zeros((1, len(f.gap)), dtype=np.bool_)
-        kernel_args = (f.packed, f.sections, f.args()[3], f.flags, f.work, touch[0])
-        t_kernel = per_call(_kernel_loop, fields[0], fields[1], fields[2], *kernel_args)
-        work = scratch(1, fam[2].size, fam[4].shape[0])
+        t_kernel = per_call(_kernel_loop, fields[0], fields[1], fields[2], f.tables, touch[0])
+        work = scratch(1, modes.lateral_y.size, modes.phi_axial.shape[0])
         out = np.empty((1, q.size))
-        t_forces = per_call(_forces_loop, fields, f.args(), touch, out, work)
+        t_forces = per_call(_forces_loop, fields, f.tables, touch, out, work)
         t_nodal = per_call(
-            _nodal_loop, q.reshape(1, -1), fam, np.empty((1, fields.shape[1])), work
+            _nodal_loop, q.reshape(1, -1), modes, np.empty((1, fields.shape[1])), work
         )
-        t_fields = per_call(_fields_loop, q, v, a, fam)
-        ops = sim._operators(sim.dt)
+        t_fields = per_call(_fields_loop, q, v, a, modes)
+        ops = sim.step_model(sim.dt).operators
         rhs = np.random.default_rng(0).normal(size=(1, q.size))
-        t_solve = per_call(_solve_loop, ops.P_blocks, sim._idx, rhs, out, work)
-        t_bit = per_call(_bit_loop, ops.Wb, sim.law.params, sim.law.germ)
+        t_solve = per_call(_solve_loop, ops.solution, modes, rhs, out, work)
+        t_bit = per_call(_bit_loop, ops.bit_compliance, sim.law.params, sim.law.germ)
     us = 1e6
     print(
         f'model: {sim.basis.n_modes} modes, {len(sim.node_positions) - 1} elements, '

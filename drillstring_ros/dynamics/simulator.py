@@ -11,81 +11,54 @@ import numpy as np
 from drillstring_ros.config import Config
 from drillstring_ros.dynamics.bit import law
 from drillstring_ros.dynamics.bit.germ import check_delta, germ_for
-from drillstring_ros.dynamics.forces.nonlinear import NonlinearForces
-from drillstring_ros.dynamics.forces.projection import nodal_fields
+from drillstring_ros.dynamics.reduced import ReducedModel
 from drillstring_ros.dynamics.reports import SolverError, SolverStats, record_sample
-from drillstring_ros.dynamics.rig.drawworks import checked_wob_setpoint, helical_buckling_load
-from drillstring_ros.dynamics.rig.top_drive import drive_params, drive_state
+from drillstring_ros.dynamics.rig.drawworks import checked_wob_setpoint
 from drillstring_ros.dynamics.step import state as slot
-from drillstring_ros.dynamics.step.initial_state import lateral_coordinates, static_twist
-from drillstring_ros.dynamics.step.newmark import (
-    AXIAL,
-    StepOperators,
-    bordered_solve,
-    family_blocks,
-    run_steps,
-    step_operators,
-)
+from drillstring_ros.dynamics.step.dispatch import Specialized
+from drillstring_ros.dynamics.step.initial_state import initial_state
+from drillstring_ros.dynamics.step.newmark import run_steps
 from drillstring_ros.dynamics.step.periods import (
     N_RECORD,
+    PeriodRecords,
     lateral_profile,
     record_state,
     run_periods,
 )
-from drillstring_ros.dynamics.step.stages import step_workspace
-from drillstring_ros.model.assembly import unit_geometric_stiffness
-from drillstring_ros.model.dofs import TX, U, dof, field
-from drillstring_ros.model.modal import modal_analysis
+from drillstring_ros.dynamics.step.records import StepModel, StepState, step_workspace
+from drillstring_ros.model.modal import ModalBasis
 from drillstring_ros.stream import Sample
 
 MAX_HALVINGS = 4
 _NO_PROFILE = np.empty(0)
 _NO_PROFILE.flags.writeable = False
-_NO_DRIVE = np.empty(0)  # the kinematic drive has no state of its own
 
 
 class Simulator:
-    """Reduced nonlinear drill-string model advanced in fixed steps of ``integrator.dt``."""
+    """Reduced nonlinear drill-string model advanced in fixed steps of ``integrator.dt``: one
+    realization (``germ``, ``law``) and its state on a ``ReducedModel`` (``reduced``, built from
+    ``config`` on ``basis`` when not given; realizations of one configuration may share it)."""
 
     def __init__(
-        self, config: Config, seed: int | None = None, realization: int = 0, basis=None
+        self,
+        config: Config,
+        seed: int | None = None,
+        realization: int = 0,
+        basis: ModalBasis | None = None,
+        reduced: ReducedModel | None = None,
     ) -> None:
-        self.basis = modal_analysis(config) if basis is None else basis
-        model = self.basis.model
-        phi = self.basis.phi
-        bit = len(model.x) - 1
-        self.node_positions = np.asarray(model.x, dtype=float)
-        self._hook_load0 = float(model.hook_load)
-        self.forces = NonlinearForces(config, self.basis)
+        self.reduced = ReducedModel(config, basis) if reduced is None else reduced
+        self.basis = self.reduced.basis
+        self.forces = self.reduced.forces
         self.gap = self.forces.gap
-        # Modes at the bit's axial and rotation DOFs (n, 2), and at the top rotation (n,).
-        self._bit_modes = np.ascontiguousarray(phi[[dof(bit, U), dof(bit, TX)]].T)
-        self._work = step_workspace(self._bit_modes, tuple(self.forces.fam))
-        self._profile_rows = np.ascontiguousarray(
-            np.vstack((self.forces.node_v, self.forces.node_w)).T
-        )
-        self._top_modes = np.ascontiguousarray(phi[dof(0, TX)])
-        self._M = model.M
-        b = self.basis
-        self._Mr = np.ascontiguousarray(b.Mr)
-        self._Cr = np.ascontiguousarray(b.Cr)
-        fam = self.forces.fam
-        self._idx = (fam.axial, fam.torsional, fam.lateral_y, fam.lateral_z)
-        self._Mr_b = family_blocks(self._Mr, self._idx)
-        self._Cr_b = family_blocks(self._Cr, self._idx)
-        self._Kr0 = np.ascontiguousarray(b.Kr)
-        self._Cr0 = self._Cr
-        self._Kr = self._Kr0
-        # Reduced geometric stiffness of a unit tension: a WOB change dW shifts N_eff by -dW.
-        self._Kg1 = phi.T @ unit_geometric_stiffness(model) @ phi
+        self.node_positions = self.reduced.node_positions
+        self.buckling_wob = self.reduced.buckling_wob
+        self._work = step_workspace(self.basis.phi.shape[1], self.forces.tables)
+        self._run_steps = Specialized(run_steps)
         op = config.operation
         self.dt = config.integrator.dt
         self.max_top_speed = op.max_top_speed
-        self.max_top_accel = op.max_top_accel
-        self.buckling_wob = helical_buckling_load(model)
-        self._ops: dict[float, StepOperators] = {}
         self._operation = config.operation
-        self._stiffness_wob = op.initial_wob
         self.config = config
         self.seed = config.uncertainty.seed if seed is None else int(seed)
         self.realization = int(realization)
@@ -98,105 +71,36 @@ class Simulator:
         self.germ = np.eye(2) if delta == 0.0 else germ_for(delta, self.seed, self.realization)
         self.law = law.BitLaw.from_config(self.config.bit_rock, self.germ)
 
-    def _set_stiffness(self, wob: float) -> None:
-        """Reduced stiffness and damping of the static state at ``wob`` (N): the tension is
-        that of the initial state shifted by the WOB change, on the initial modal basis."""
-        if wob == self._stiffness_wob:
-            return
-        change = wob - self.config.operation.initial_wob
-        if change == 0.0:
-            self._Kr, self._Cr = self._Kr0, self._Cr0
-        else:
-            self._Kr = np.ascontiguousarray(self._Kr0 - change * self._Kg1)
-            damping = self.config.damping.beta * change * self._Kg1
-            self._Cr = np.ascontiguousarray(self._Cr0 - damping)
-        self._Cr_b = family_blocks(self._Cr, self._idx)
-        self._stiffness_wob = wob
-        self._ops = {}
-
-    def _operators(self, dt: float) -> StepOperators:
-        ops = self._ops.get(dt)
-        if ops is None:
-            ig = self.config.integrator
-            ops = step_operators(
-                self._Mr,
-                self._Cr,
-                self._Kr,
-                self._bit_modes,
-                self._top_modes,
-                dt,
-                ig.newmark_beta,
-                ig.newmark_gamma,
-                self._idx,
-            )
-            self._ops[dt] = ops
-        return ops
-
     def _initial_state(self) -> None:
-        """Paper's initial state: uniform axial speed (initial ROP) and rotation, bent string
-        (initial_state.py)."""
-        op = self.config.operation
-        self._set_stiffness(op.initial_wob)
-        basis = self.basis
-        phi = basis.phi
-        p = self.law.params
-        omega0 = op.top_speed
-        rop0 = law.consistent_rop(self.law, op.initial_wob, omega0)
-        vel = np.zeros(phi.shape[0])
-        vel[field(U)] = rop0
-        vel[field(TX)] = omega0
-        v = np.linalg.solve(self._Mr, phi.T @ (self._M @ vel))  # M-projection on the basis
-        q = lateral_coordinates(self.config, basis, self.gap)
-        on_rock = self.config.physics.bit_rock
-        wob_m0 = law.mean_wob(rop0, omega0, p) if omega0 != 0.0 else op.initial_wob
-        tob0 = 0.0
-        if on_rock:
-            _, tob_r = law.random_forces(wob_m0, rop0, omega0, p, self.law.germ)
-            tob0 = float(tob_r)
-        if op.initial_twist:
-            q += static_twist(self.basis, self._Kr, self._Cr @ v, self._bit_modes, tob0)
-        f, touching = self.forces.evaluate(q, v, np.zeros_like(q))
-        # Bit force at t = 0: on bottom the law balances the static reaction (F_u = 0); with
-        # the bit-rock law off, only the static compensation f_c acts (as in every step).
-        f_u = 0.0 if on_rock else op.initial_wob
-        rhs = f + self._bit_modes @ np.array([f_u, -tob0]) - self._Cr @ v - self._Kr @ q
-        acc, mu = bordered_solve(self._Mr, self._top_modes, rhs)
-        self._q, self._v, self._a = q, v, np.ascontiguousarray(acc)
-        self._fields = nodal_fields(self._q, self._v, self._a, tuple(self.forces.fam))
-        self._touching = touching
-        hole = float((self._bit_modes.T @ q)[AXIAL])
-        self._hole0 = hole
-        st = slot.new_state()
-        st[slot.TOP_ANGLE] = float(self._top_modes @ q)
-        st[slot.TOP_SPEED] = st[slot.SETPOINT] = omega0
-        if on_rock:
-            st[slot.BIT_CONTACT] = law.DRILLING
-            st[slot.HOLE] = hole
-        else:
-            st[slot.HOLE] = math.inf  # off bottom for ever: the bit never reaches the rock
-        st[slot.BIT_SPEED_GUESS] = omega0
-        st[slot.MEAN_WOB_GUESS] = wob_m0
-        st[slot.WOB] = st[slot.LAST_RAW_WOB] = op.initial_wob
-        st[slot.TOB] = tob0
-        # M a + b mu = rhs: the top torque is -mu
-        st[slot.TOP_TORQUE] = st[slot.LAST_MULTIPLIER] = -mu
-        st[slot.STATIC_WOB] = st[slot.WOB_SETPOINT] = op.initial_wob
-        self._st = st
-        pi = self.config.top_drive.model == 'pi'
-        self._drive = drive_state(omega0, -mu) if pi else _NO_DRIVE
-        self._drive_params = drive_params(self.config.top_drive) if pi else _NO_DRIVE
-        self._counters = slot.new_counters()
+        """The paper's initial state (``step.initial_state``), counters at zero."""
+        self.state, self.hole0 = initial_state(self.config, self.reduced, self.law)
+        self.counters = slot.new_counters()
+        self._stiffness_wob = self.config.operation.initial_wob
+        self._run_steps.retype()
         self._wall = 0.0
+
+    def adopt(self, state: StepState, counters: np.ndarray) -> None:
+        """Step ``state`` and ``counters`` in place from now on (a batch's row: views of its
+        arrays), after copying the current state and counters into them."""
+        for mine, theirs in zip(self.state, state, strict=True):
+            theirs[...] = mine
+        counters[...] = self.counters
+        self.state, self.counters = state, counters
+        self._run_steps.retype()
+
+    def step_model(self, dt: float) -> StepModel:
+        """The step's record of the reduced model at dt (s) and the current static WOB."""
+        return self.reduced.step_model(dt, self._stiffness_wob)
 
     @property
     def time(self) -> float:
         """Simulation time, s."""
-        return float(self._st[slot.TIME])
+        return float(self.state.slots[slot.TIME])
 
     @property
     def stats(self) -> SolverStats:
         """Integrator counters since the last reset."""
-        return SolverStats.of(self._counters, self._wall)
+        return SolverStats.of(self.counters, self._wall)
 
     def reset(
         self,
@@ -207,8 +111,8 @@ class Simulator:
         """Back to the initial state, with the germ of the new ``seed``, ``realization`` or
         dispersion ``delta`` when given (0 <= delta < sqrt(3/7), ValueError otherwise).
 
-        Only the 2x2 germ and the bit law change: the FE model, the modal basis and the step
-        operators are kept. The result is the sample of a Simulator built afresh with them.
+        Only the 2x2 germ and the bit law change: the reduced model (FE model, modal basis,
+        step operators) is kept. The result is the sample of a Simulator built afresh on it.
         """
         if delta is not None:
             u = dataclasses.replace(self.config.uncertainty, delta=check_delta(delta))
@@ -231,28 +135,24 @@ class Simulator:
             raise ValueError(
                 f'top-drive setpoint {speed} rad/s exceeds max_top_speed {self.max_top_speed}'
             )
-        self._st[slot.SETPOINT] = speed
+        self.state.slots[slot.SETPOINT] = speed
 
     def set_wob_setpoint(self, wob: float) -> None:
         """WOB setpoint (N): the hook load then follows buoyed weight - drag - ``wob`` at the
         drawworks rate limit. ValueError if not finite, negative, above ``operation.max_wob``
         or at or above the helical buckling load of the bottom section (``buckling_wob``)."""
         wob = checked_wob_setpoint(wob, self._operation.max_wob, self.buckling_wob)
-        self._st[slot.WOB_SETPOINT] = wob
+        self.state.slots[slot.WOB_SETPOINT] = wob
 
     @property
     def wob_setpoint(self) -> float:
         """WOB setpoint, N."""
-        return float(self._st[slot.WOB_SETPOINT])
+        return float(self.state.slots[slot.WOB_SETPOINT])
 
     @property
     def hook_load(self) -> float:
         """Hook load of the current static state, N: buoyed weight - drag - static WOB."""
-        return self._hook_load_at(float(self._st[slot.STATIC_WOB]))
-
-    def _hook_load_at(self, static_wob: float) -> float:
-        """Hook load (N) of the static state at ``static_wob`` (N)."""
-        return self._hook_load0 - (static_wob - self.config.operation.initial_wob)
+        return self.reduced.hook_load(float(self.state.slots[slot.STATIC_WOB]))
 
     def step(
         self, until_time: float, top_speed_setpoint: float | None = None, lateral: bool = True
@@ -277,7 +177,7 @@ class Simulator:
     def _advance(self, n_steps: int) -> None:
         """Take ``n_steps`` steps of dt. While the static WOB ramps, in chunks over which it
         changes by at most ``operation.wob_stiffness_step``, the stiffness rebuilt after each."""
-        st = self._st
+        st = self.state.slots
         while n_steps > 0:
             chunk = n_steps
             if st[slot.STATIC_WOB] != st[slot.WOB_SETPOINT]:
@@ -285,42 +185,15 @@ class Simulator:
                 chunk = min(n_steps, max(1, int(self._operation.wob_stiffness_step / per_step)))
             self._run(chunk, self.dt, 0)
             n_steps -= chunk
-            if st[slot.STATIC_WOB] != self._stiffness_wob:
-                self._set_stiffness(float(st[slot.STATIC_WOB]))
-
-    def _kernel_args(self, dt: float) -> tuple:
-        """The arguments of ``run_steps`` after (n_steps, dt)."""
-        ig = self.config.integrator
-        return (
-            self._q,
-            self._v,
-            self._a,
-            self._fields,
-            self._st,
-            self._counters,
-            self._touching,
-            self._Mr_b,
-            self._Cr_b,
-            self._idx,
-            self._bit_modes,
-            self._top_modes,
-            *self._operators(dt).args(),
-            self.max_top_accel,
-            self._drive,
-            self._drive_params,
-            self._operation.wob_rate,
-            self.law.params,
-            self.law.germ,
-            ig.tolerance,
-            ig.max_iterations,
-            self.forces.args(),
-            self._work,
-        )
+            self._stiffness_wob = float(st[slot.STATIC_WOB])
 
     def _run(self, n: int, dt: float, depth: int) -> None:
         remaining = n
+        law, germ = self.law.params, self.law.germ
         while remaining:
-            done = run_steps(remaining, dt, *self._kernel_args(dt))
+            model = self.step_model(dt)
+            args = (model, law, germ, self.state, self.counters, self._work)
+            done = self._run_steps(remaining, dt, *args)
             remaining -= done
             if remaining:
                 if depth >= MAX_HALVINGS:
@@ -328,7 +201,7 @@ class Simulator:
                         f'step at t = {self.time:.6f} s did not converge with dt = {dt:.3g} s '
                         f'after {MAX_HALVINGS} halvings'
                     )
-                self._counters[slot.HALVINGS] += 1
+                self.counters[slot.HALVINGS] += 1
                 self._run(2, 0.5 * dt, depth + 1)
                 remaining -= 1
 
@@ -340,22 +213,29 @@ class Simulator:
         in ``lateral`` is set (n flags; None: none), and the SolverError that stopped the run
         (None). The samples and the state are those of as many ``step`` calls; while the static
         WOB ramps, one period is advanced by ``step``'s path."""
-        st = self._st
+        st = self.state.slots
         if st[slot.STATIC_WOB] != st[slot.WOB_SETPOINT]:
             n = 1
         start = _time.perf_counter()
         flags = np.zeros(n, dtype=np.bool_) if lateral is None else np.array(lateral[:n], bool)
-        record = np.empty((n, N_RECORD))
-        touched = np.empty((n, self._touching.size), dtype=np.bool_)
-        profiles = np.empty((n, 1, self._profile_rows.shape[1]))
+        rows = self.reduced.profile_rows
+        out = PeriodRecords(
+            np.empty((n, N_RECORD)),
+            np.empty((n, self.state.touching.size), dtype=np.bool_),
+            flags,
+            np.empty((n, 1, rows.shape[1])),
+            rows,
+        )
         done, partial = 0, 0
         error = None
         try:
             if n > 1:
-                step_args = (self.dt, *self._kernel_args(self.dt))
-                args = (record, touched, self._touching, self._record_args(), step_args, flags)
-                profile_args = (profiles, self._q, self._profile_rows)
-                done, partial = run_periods(n, period_steps, *args, profile_args)
+                law = self.law
+                args = (self.state, self.counters, self._work, out)
+                model = self.step_model(self.dt)
+                done, partial = run_periods(
+                    n, period_steps, self.dt, model, law.params, law.germ, *args
+                )
             if done < n:
                 self._advance(period_steps - partial)
         except SolverError as exc:
@@ -363,8 +243,8 @@ class Simulator:
         finally:
             self._wall += _time.perf_counter() - start
         samples = [
-            self._sample(row, touched[p], *_profile(profiles[p, 0], flags[p]))
-            for p, row in enumerate(record[:done].tolist())
+            self._sample(row, out.touched[p], *_profile(out.profiles[p, 0], flags[p]))
+            for p, row in enumerate(out.record[:done].tolist())
         ]
         if done < n and error is None:
             samples.append(self.sample(bool(flags[done])))
@@ -373,21 +253,19 @@ class Simulator:
     def sample(self, lateral: bool = True) -> Sample:
         """The current state as a published sample; without ``lateral``, its lateral_y,
         lateral_z and radial profiles are empty (not computed), the contact flags are kept."""
-        yz = np.empty((1, self._profile_rows.shape[1]))
+        rows = self.reduced.profile_rows
+        yz = np.empty((1, rows.shape[1]))
         if lateral:
-            lateral_profile(self._q, self._profile_rows, yz)
+            lateral_profile(self.state.q, rows, yz)
         row = np.zeros(N_RECORD)
-        record_state(row, *self._record_args())
-        return self._sample(row.tolist(), self._touching.copy(), *_profile(yz[0], lateral))
-
-    def _record_args(self) -> tuple:
-        """The arguments of ``periods.record_state`` after the row."""
-        return (self._st, self._counters, self._bit_modes, self._v, self._drive)
+        record_state(row, self.state, self.counters, self.reduced.bit_modes)
+        touching = self.state.touching.copy()
+        return self._sample(row.tolist(), touching, *_profile(yz[0], lateral))
 
     def _sample(self, row: list, contact: np.ndarray, y, z, radial) -> Sample:
         """The sample of a record row (``periods.N_RECORD`` values) and its contact flags."""
-        hook_load = self._hook_load_at(row[slot.STATIC_WOB])
-        return record_sample(row, contact, y, z, radial, self._hole0, hook_load)
+        hook_load = self.reduced.hook_load(row[slot.STATIC_WOB])
+        return record_sample(row, contact, y, z, radial, self.hole0, hook_load)
 
 
 def _profile(yz: np.ndarray, on: bool) -> tuple:

@@ -113,7 +113,7 @@ def _batch_for(tasks: list[Task], rows: int) -> Batch:
             return batch
     basis = next((b for m, b in _WORKER_BASIS if m == model), None)
     first = Simulator(model, basis=basis)
-    sims = [first] + [Simulator(model, basis=first.basis) for _ in range(rows - 1)]
+    sims = [first] + [Simulator(model, reduced=first.reduced) for _ in range(rows - 1)]
     _WORKER_BATCH[:] = [Batch(sims)]
     return _WORKER_BATCH[0]
 

@@ -191,7 +191,7 @@ def test_free_vibration_conserves_energy():
     b = sim.basis
 
     def energies():
-        q, v = sim._q, sim._v
+        q, v = sim.state.q, sim.state.v
         nonlinear = sim.forces.strain_energy(q)
         return 0.5 * v @ b.Mr @ v + 0.5 * q @ b.Kr @ q + nonlinear, nonlinear
 
@@ -296,6 +296,6 @@ def test_sample_without_the_lateral_profile_has_the_same_scalars_and_contacts():
     np.testing.assert_array_equal(bare.contact, full.contact)
     assert bare.lateral_y.size == bare.lateral_z.size == bare.radial.size == 0
     f = sim.forces  # the profile against numpy's products of the nodal rows
-    np.testing.assert_allclose(full.lateral_y, f.node_v @ sim._q, rtol=1e-12, atol=1e-18)
-    np.testing.assert_allclose(full.lateral_z, f.node_w @ sim._q, rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose(full.lateral_y, f.node_v @ sim.state.q, rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose(full.lateral_z, f.node_w @ sim.state.q, rtol=1e-12, atol=1e-18)
     np.testing.assert_allclose(full.radial, np.hypot(full.lateral_y, full.lateral_z), rtol=0)

@@ -222,8 +222,8 @@ def run(sim: ds.Simulator, setpoint: float | None = None):
     samples, xs, vs = [], [], []
     for k in range(1, N_SAMPLES + 1):
         samples.append(sim.step(k * H, setpoint))
-        xs.append(phi @ sim._q)
-        vs.append(phi @ sim._v)
+        xs.append(phi @ sim.state.q)
+        vs.append(phi @ sim.state.v)
     return samples, np.array(xs), np.array(vs)
 
 
@@ -268,7 +268,7 @@ def lateral_solutions():
     model = sim.basis.model
     dofs = family_dofs(model, V, TZ, W, TY)
     system = restricted(model, dofs, None)
-    x0, v0 = sim.basis.phi @ sim._q, sim.basis.phi @ sim._v
+    x0, v0 = sim.basis.phi @ sim.state.q, sim.basis.phi @ sim.state.v
     zero = np.zeros(dofs.size)
     x, _, _ = system.exact(x0[dofs], v0[dofs], H, N_SAMPLES, lambda t: 0.0, zero)
     xn, _, _ = system.newmark(x0[dofs], v0[dofs], 0.002, 5 * N_SAMPLES, None, zero)
@@ -293,8 +293,8 @@ def test_lateral_free_vibration_error_is_modal_truncation(lateral_reference):
     for n in (40, 80, 158, 222):
         sim = ds.Simulator(lateral_config(n))
         phi = sim.basis.phi
-        np.testing.assert_allclose(phi @ sim._q, x0, rtol=0, atol=1e-15)  # same initial state
-        np.testing.assert_allclose(phi @ sim._v, v0, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(phi @ sim.state.q, x0, rtol=0, atol=1e-15)  # same initial state
+        np.testing.assert_allclose(phi @ sim.state.v, v0, rtol=0, atol=1e-15)
         samples, xs, _ = run(sim)
         y = np.array([s.lateral_y[nodes] for s in samples])
         # The sample's displacements and phi @ q here are the same sums of products through

@@ -101,7 +101,7 @@ def test_pi_samples_report_motor_torque_and_rotor_speed():
         # mean) gives the sampled speed and torque.
         assert s.top_speed == rotor.step(cfg.integrator.dt, s0.top_setpoint, string_torque)
         assert s.top_torque == rotor.motor_torque
-        string_torque = float(sim._st[slot.TOP_TORQUE])
+        string_torque = float(sim.state.slots[slot.TOP_TORQUE])
     assert abs(s.top_speed - s0.top_setpoint) < 0.05
 
 

@@ -9,7 +9,7 @@ import pytest
 
 import drillstring_ros as ds
 from drillstring_ros.config import replace
-from drillstring_ros.dynamics import simulator as simulator_module
+from drillstring_ros.dynamics import reduced as reduced_module
 from drillstring_ros.dynamics.bit.germ import germ_for
 
 STEPS = (0.1, 0.2, 0.3)  # s, sample times compared after the reset
@@ -27,7 +27,7 @@ def with_germ(config, delta: float, seed: int):
 def trajectory(sim: ds.Simulator) -> list:
     """The samples at the reset and at STEPS, then the final generalized state."""
     samples = [sim.sample()] + [sim.step(t) for t in STEPS]
-    return samples + [sim._q.copy(), sim._v.copy(), sim._a.copy(), sim.stats.steps]
+    return samples + [sim.state.q.copy(), sim.state.v.copy(), sim.state.a.copy(), sim.stats.steps]
 
 
 def assert_same(a: list, b: list) -> None:
@@ -56,15 +56,15 @@ def used(config):
 
 def reset_on_kept_model(sim: ds.Simulator, **germ) -> None:
     """``sim.reset(**germ)``, failing if it builds a modal basis or new step operators."""
-    basis, ops = sim.basis, sim._operators(sim.dt)
+    basis, ops = sim.basis, sim.step_model(sim.dt)
 
     def forbidden(*args, **kwargs):
         raise AssertionError('the modal basis was rebuilt')
 
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(simulator_module, 'modal_analysis', forbidden)
+        mp.setattr(reduced_module, 'modal_analysis', forbidden)
         sim.reset(**germ)
-    assert sim.basis is basis and sim._operators(sim.dt) is ops
+    assert sim.basis is basis and sim.step_model(sim.dt) is ops
 
 
 def test_new_realization_is_the_fresh_simulator_bit_for_bit(config, used):

@@ -3,7 +3,8 @@
 A layer imports only from the layers below it (docs/architecture.md): config and stream at the
 bottom, then model, dynamics, studies and recorders, and ros, commands and the CLI on top.
 Nothing outside ros/ imports rclpy or a ROS message package; the physics core (model/,
-dynamics/) never imports rerun, mcap, matplotlib or dask.
+dynamics/) never imports rerun, mcap, matplotlib or dask. No function takes more than 12
+parameters (the compiled kernels take named records instead).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[2] / 'drillstring_ros'
 MAX_LINES = 400
+MAX_PARAMETERS = 12  # of a function or method, self and cls included
 ROS_MODULES = {
     'rclpy',
     'rcl_interfaces',
@@ -117,3 +119,24 @@ def test_each_module_imports_only_from_the_layers_below(path: Path) -> None:
 def test_no_module_is_longer_than_400_lines(path: Path) -> None:
     lines = len(path.read_text(encoding='utf-8').splitlines())
     assert lines <= MAX_LINES, f'{path.name}: {lines} lines'
+
+
+def parameter_count(node: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
+    """The parameters a function declares: positional, keyword-only, *args and **kwargs."""
+    a = node.args
+    named = len(a.posonlyargs) + len(a.args) + len(a.kwonlyargs)
+    return named + (a.vararg is not None) + (a.kwarg is not None)
+
+
+def test_parameter_count_counts_every_kind() -> None:
+    tree = ast.parse('def f(a, /, b, *c, d, e=1, **g): pass')
+    assert parameter_count(tree.body[0]) == 6
+
+
+@pytest.mark.parametrize('path', sources(), ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_no_function_takes_more_than_12_parameters(path: Path) -> None:
+    tree = ast.parse(path.read_text(encoding='utf-8'))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            count = parameter_count(node)
+            assert count <= MAX_PARAMETERS, f'{path.name}:{node.lineno} {node.name}: {count}'

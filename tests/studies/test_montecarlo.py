@@ -91,7 +91,7 @@ def test_solver_error_is_recorded_as_failed(config, monkeypatch):
         """The record of 0.5 s, realization 1 (row 2 after the mean model) poisoned, the rest."""
         half = round(0.5 / SPEC.sample_dt)
         first = real(batch, half + 1, sample_steps, node)
-        batch.rows['_q'][2, :] = np.nan
+        batch.rows.q[2, :] = np.nan
         rest = real(batch, n_samples - half, sample_steps, node)
         return {k: np.concatenate([first[k], rest[k][:, 1:]], axis=1) for k in first}
 

@@ -8,6 +8,7 @@ fails (``batch.Batch.record`` then recovers it and calls again).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -24,11 +25,21 @@ SIGNALS = ('bit_speed', 'rop', 'wob', 'torque', 'depth', 'radial', 'on_bottom', 
 FLAGS = ('on_bottom', 'stalled')
 
 
+class RecordedNode(NamedTuple):
+    """What the signals need beside the rows' state."""
+
+    hole0: np.ndarray  # (R,) the initial hole bottom of each row, m
+    node_v: np.ndarray  # (n,) the modes at the lateral displacement v of the recorded node
+    node_w: np.ndarray  # (n,) and at w
+
+
 @njit(cache=True, nogil=True)
-def record_signals(out, k, Q, V, state, bit_modes, hole0, node_v, node_w):
-    """Write the signals (``SIGNALS``) of every row of Q, V (R, n), state (R, N_STATE) into
-    out[:, :, k]; ``hole0`` (R,) the initial hole bottom, ``node_v``, ``node_w`` (n,) the
-    modes at the lateral displacements of the recorded node."""
+def record_signals(out, k, state, bit_modes, node):
+    """Write the signals (``SIGNALS``) of every row of the ``records.StepState`` ``state``
+    (rows q, v (R, n), slots (R, N_STATE)) into out[:, :, k], with the ``RecordedNode``
+    ``node``."""
+    Q, V, slots = state.q, state.v, state.slots
+    node_v, node_w = node.node_v, node.node_w
     for r in range(Q.shape[0]):
         rop = speed = y = z = 0.0
         for i in range(Q.shape[1]):
@@ -36,29 +47,30 @@ def record_signals(out, k, Q, V, state, bit_modes, hole0, node_v, node_w):
             speed += bit_modes[i, ROTATION] * V[r, i]
             y += node_v[i] * Q[r, i]
             z += node_w[i] * Q[r, i]
-        st = state[r]
+        st = slots[r]
         out[0, r, k] = speed
         out[1, r, k] = rop
         out[2, r, k] = st[WOB]
         out[3, r, k] = st[TOB]
-        out[4, r, k] = st[HOLE] - hole0[r]
+        out[4, r, k] = st[HOLE] - node.hole0[r]
         out[5, r, k] = math.hypot(y, z)
         out[6, r, k] = 1.0 if st[BIT_CONTACT] > 0.5 else 0.0
         out[7, r, k] = 1.0 if st[BIT_CONTACT] == STALLED else 0.0
 
 
 @njit(cache=True, nogil=True)
-def run_batch_samples(first, sample_steps, out, failed, signal_args, step_args):
+def run_batch_samples(
+    first, sample_steps, dt, model, law, germs, state, counters, failed, out, node
+):
     """From sample ``first`` to the last of ``out`` (len(SIGNALS), R, n_samples): advance the
-    running rows ``sample_steps`` steps (``batch_steps.run_batch_steps`` with ``step_args``, its
-    arguments after n_steps) and record the signals (``record_signals`` with ``signal_args``,
-    its arguments after k); ``failed`` is the rows' failure flags of ``step_args``. Returns
+    running rows ``sample_steps`` steps (``steps.run_batch_steps`` with the same arguments) and
+    record the signals (``record_signals`` of the ``RecordedNode`` ``node``). Returns
     (n_samples, 0), or (k, steps taken) when a row failed during the steps of sample k, which
     is not recorded."""
     for k in range(first, out.shape[2]):
         before = failed.copy()
-        done = run_batch_steps(sample_steps, *step_args)
+        done = run_batch_steps(sample_steps, dt, model, law, germs, state, counters, failed)
         if np.any(failed & ~before):
             return k, done
-        record_signals(out, k, *signal_args)
+        record_signals(out, k, state, model.bit_modes, node)
     return out.shape[2], 0

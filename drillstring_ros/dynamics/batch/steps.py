@@ -1,4 +1,4 @@
-"""The step loop of ``integrator.run_steps`` on a batch of realizations (compiled).
+"""The step loop of ``newmark.run_steps`` on a batch of realizations (compiled).
 
 The rows of Q, V, A (R, n) are R realizations of one model that differ only in their bit-rock
 germ. Per step, the linear products of all rows (history, modal <-> nodal projections, the
@@ -25,13 +25,14 @@ from drillstring_ros.dynamics.forces.projection import (
     scratch,
     scratch_rows,
 )
+from drillstring_ros.dynamics.step.records import StepOutcome, StepState
 from drillstring_ros.dynamics.step.stages import (
     REPROJECT_STEPS,
     ROTATION,
-    _bit_forces,
     accepted,
     all_finite,
     begin_step,
+    bit_forces,
     commit_step,
     newmark_commit,
     newmark_predictor,
@@ -53,54 +54,29 @@ from drillstring_ros.dynamics.step.state import (
 
 
 @njit(cache=True, nogil=True)
-def run_batch_steps(
-    n_steps,
-    dt,
-    Q,
-    V,
-    A,
-    fields,
-    state,
-    counters,
-    touching,
-    drive,
-    failed,
-    Mr_b,
-    Cr_b,
-    idx,
-    bit_modes,
-    top_modes,
-    coef,
-    P_b,
-    c,
-    PB,
-    Wb,
-    r_top,
-    max_accel,
-    drive_params,
-    wob_rate,
-    law_p,
-    germs,
-    tol,
-    max_iter,
-    force_args,
-):
+def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
     """Advance the rows r with ``failed[r]`` False by up to ``n_steps`` steps of dt, in place.
 
-    Arguments as ``integrator.run_steps``, one row per realization: Q, V, A (R, n), state
-    (R, N_STATE), counters (R, N_COUNTERS), touching (R, n_nodes), drive (R, k), fields
-    (R, 3, 6 n_nodes) the nodal fields of each row's q, v, a; ``germs``
+    Arguments as ``newmark.run_steps``, one row per realization: ``state`` a
+    ``records.StepState`` of (R, ...) arrays (q, v, a (R, n), fields (R, 3, 6 n_nodes), slots
+    (R, N_STATE), touching (R, n_nodes), drive (R, k)), counters (R, N_COUNTERS); ``germs``
     (R, 3) the germ entries (g11, g12, g22). A row whose step fails (no convergence, bit solve
     failure) gets ``failed[r]`` True and stays at its last good step; the call then returns
     after that step. Returns the number of steps taken by the rows that did not fail.
     """
-    a1, top_stiffness = coef[1], coef[4]  # NewmarkCoefficients
-    bit_rows = np.ascontiguousarray(bit_modes.T)
+    ops = model.operators
+    coef = ops.coefficients
+    a1, top_stiffness = coef.a1, coef.top_stiffness
+    c, PB, Wb, r_top = ops.top_response, ops.bit_response, ops.bit_compliance, ops.top_row
+    bit_modes, bit_rows = model.bit_modes, model.bit_rows
+    tol, max_iter = model.solver.tolerance, model.solver.max_iterations
+    Q, V, A, fields, slots = state.q, state.v, state.a, state.fields, state.slots
+    touching, drive = state.touching, state.drive
+    modes = model.forces.modes
     R, nq = Q.shape
     nn = touching.shape[1]
     new_touching = np.zeros(touching.shape, dtype=np.bool_)
     new_drive = drive.copy()
-    fam = force_args[0]
     nf = fields.shape[2]
     # The arrays of a step, allocated once per call; the first m (or act.size) rows are used.
     terms = np.empty((R, 3, nq))  # per row: velocity, mass and damping histories
@@ -131,7 +107,7 @@ def run_batch_steps(
     dvk = np.empty((R, nf))
     dak = np.empty((R, nf))
     shifted = np.empty((R, nf))
-    work = scratch(R, fam[2].size, fam[4].shape[0])
+    work = scratch(R, modes.lateral_y.size, modes.phi_axial.shape[0])
     for n in range(n_steps):
         live = np.flatnonzero(~failed)
         m = live.size
@@ -141,12 +117,12 @@ def run_batch_steps(
         for j in range(m):
             r = live[j]
             begun[j, 0], begun[j, 1], theta[j] = begin_step(
-                state[r], drive[r], new_drive[r], drive_params, max_accel, wob_rate, dt
+                slots[r], drive[r], new_drive[r], model.rig, dt
             )
             step_history(Q[r], V[r], A[r], coef, dt, bit_rows, terms[j], qk[j], bit_terms[j])
             row = fields[r]  # its q, v, a fields
             newmark_predictor(row[0], row[1], row[2], coef, dt, nd_k[j], nd_vh[j])
-            st = state[r]
+            st = slots[r]
             fp[j, 0] = st[BIT_CONTACT]
             fp[j, 1] = st[BIT_SPEED_GUESS]
             fp[j, 2] = st[MEAN_WOB_GUESS]
@@ -156,8 +132,8 @@ def run_batch_steps(
             iters[j] = 0
             going[j] = True
             done[j] = False
-        block_rows_into(Mr_b, idx, terms[:m, 1], history[:m], wk)
-        block_rows_into(Cr_b, idx, terms[:m, 2], damping[:m], wk)
+        block_rows_into(ops.mass, modes, terms[:m, 1], history[:m], wk)
+        block_rows_into(ops.damping, modes, terms[:m, 2], damping[:m], wk)
         for j in range(m):
             for i in range(nq):
                 history[j, i] += damping[j, i]
@@ -174,12 +150,12 @@ def run_batch_steps(
                 newmark_rates(nd_k[j], row[0], row[1], row[2], nd_vh[j], coef, dt, dvk[i], dak[i])
             wa = scratch_rows(work, na)
             nodal_forces_rows_into(
-                dk[:na], dvk[:na], dak[:na], *force_args, nt[:na], forces[:na], wa
+                dk[:na], dvk[:na], dak[:na], model.forces, nt[:na], forces[:na], wa
             )
             for i in range(na):
                 for k in range(nq):
                     forces[i, k] += history[act[i], k]
-            block_rows_into(P_b, idx, forces[:na], qf[:na], wa)  # then + theta c
+            block_rows_into(ops.solution, modes, forces[:na], qf[:na], wa)  # then + theta c
             for i in range(na):
                 th = theta[act[i]]
                 d0 = d1 = 0.0
@@ -192,11 +168,11 @@ def run_batch_steps(
             for i in range(na):
                 j = act[i]
                 r = live[j]
-                st = state[r]
+                st = slots[r]
                 for k in range(2):
                     free = a1 * (bit_disp_free[i, k] - bit_terms[j, 1, k])
                     bit_speed_free[k] = free + bit_terms[j, 0, k]
-                ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = _bit_forces(
+                ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = bit_forces(
                     bit_speed_free,
                     bit_disp_free[i],
                     Wb,
@@ -204,7 +180,7 @@ def run_batch_steps(
                     st[BIT_CONTACT],
                     st[HOLE],
                     begun[j, 1],
-                    law_p,
+                    law,
                     GermEntries(germs[r, 0], germs[r, 1], germs[r, 2]),
                     fp[j, 1],
                     fp[j, 2],
@@ -243,7 +219,7 @@ def run_batch_steps(
                     fp[j, 6],
                     unmeasured[j],
                     tol,
-                    fp[j, 0] == state[r, BIT_CONTACT] and same_flags(nt[i], touching[r]),
+                    fp[j, 0] == slots[r, BIT_CONTACT] and same_flags(nt[i], touching[r]),
                 )
                 if converged:
                     going[j] = False
@@ -251,7 +227,7 @@ def run_batch_steps(
                 fp[j, 7] = change
             again = np.flatnonzero(going[:m])  # the next iteration's nodal fields
             if again.size:
-                project_rows(qk, again, fam, gathered, shifted, work)
+                project_rows(qk, again, modes, gathered, shifted, work)
                 for i in range(again.size):
                     nd_k[again[i]] = shifted[i]
         stop = False
@@ -263,7 +239,7 @@ def run_batch_steps(
                 continue
             f_u, f_t = bit_force[j, 0], bit_force[j, ROTATION]
             mult = top_multiplier(theta[j], top_stiffness, rhs[j], bit_modes, f_u, f_t, r_top)
-            values = (
+            outcome = StepOutcome(
                 theta[j],
                 begun[j, 0],
                 begun[j, 1],
@@ -275,25 +251,22 @@ def run_batch_steps(
                 fp[j, 5],
                 fp[j, 4],
                 mult,
+                iters[j],
+                unmeasured[j],
             )
+            row = StepState(Q[r], V[r], A[r], fields[r], slots[r], touching[r], drive[r])
+            vel_history = terms[j, 0]
             commit_step(
-                Q[r],
-                V[r],
-                A[r],
+                row,
+                counters[r],
                 qk[j],
                 coef,
                 dt,
-                terms[j, 0],
-                touching[r],
+                vel_history,
                 new_touching[r],
-                state[r],
-                counters[r],
-                drive[r],
                 new_drive[r],
                 bit_rows,
-                values,
-                iters[j],
-                unmeasured[j],
+                outcome,
             )
         # The nodal fields of the rows that took the step (the integrator module docstring):
         # advanced, or projected afresh after every REPROJECT_STEPS-th step, each in one product.
@@ -305,14 +278,14 @@ def run_batch_steps(
             advanced[j] = not failed[r] and not fresh[j]
         moved = np.flatnonzero(advanced)
         if moved.size:
-            project_rows(qk, moved, fam, gathered, shifted, work)
+            project_rows(qk, moved, modes, gathered, shifted, work)
         for i in range(moved.size):
             j = moved[i]
             row = fields[live[j]]
             newmark_commit(row[0], row[1], row[2], shifted[i], nd_vh[j], coef, dt)
         rows = live[fresh]
         if rows.size:
-            projected = nodal_rows(np.vstack((Q[rows], V[rows], A[rows])), fam)
+            projected = nodal_rows(np.vstack((Q[rows], V[rows], A[rows])), modes)
             for j in range(rows.size):
                 for k in range(3):
                     fields[rows[j], k] = projected[k * rows.size + j]
@@ -322,10 +295,10 @@ def run_batch_steps(
 
 
 @njit(cache=True)
-def project_rows(x, rows, fam, gathered, nodal, work):
+def project_rows(x, rows, modes, gathered, nodal, work):
     """nodal[i] = the nodal fields of x[rows[i]] (``projection.nodal_rows_into``), by way of the
     scratch ``gathered`` (as many rows as x) and ``work`` (``projection.scratch`` as large)."""
     k = rows.size
     for i in range(k):
         gathered[i] = x[rows[i]]
-    nodal_rows_into(gathered[:k], fam, nodal[:k], scratch_rows(work, k))
+    nodal_rows_into(gathered[:k], modes, nodal[:k], scratch_rows(work, k))

@@ -57,16 +57,20 @@ def sincos(x, sn, cs):
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def nodal_forces(d, vel, acc, packed, sections, contact, flags, out, touching):
+def nodal_forces(d, vel, acc, tables, touching):
     """Nodal nonlinear forces from the nodal displacement, velocity and acceleration fields d,
     vel, acc (``projection.nodal_rows`` layout, contiguous (6 n_nodes,) each: u, θx, then the
-    interleaved (v, θz) and (w, θy)). ``packed`` is ``pack_tables``, ``sections`` (n_el, 6) the
-    section constants YOUNG..DENSITY by element, ``contact`` a ``ContactLaw`` as a plain tuple.
-    Outputs ``out`` = (fa, ft (n_nodes,), fy, fz (2 n_nodes,)) and touching (n_nodes,) are
-    overwritten.
+    interleaved (v, θz) and (w, θy)), with the ``forces.ForceTables`` ``tables``: its
+    ``packed`` tables (``pack_tables``), ``sections`` (n_el, 6) the section constants
+    YOUNG..DENSITY by element and its ``contact`` law. Outputs ``tables.work`` (the nodal
+    forces by family: n_nodes axial and torsional, 2 n_nodes per lateral plane) and touching
+    (n_nodes,) are overwritten.
     """
-    gap, radius, lat_free, k_ip, mu, eps = contact
-    fa, ft, fy, fz = out
+    contact, flags, out = tables.contact, tables.flags, tables.work
+    gap, radius, lat_free = contact.gap, contact.radius, contact.lat_free
+    k_ip, mu, eps = contact.stiffness, contact.friction, contact.smoothing_speed
+    packed, sections = tables.packed, tables.sections
+    fa, ft, fy, fz = out.axial, out.torsional, out.lateral_y, out.lateral_z
     impacts = flags[IMPACTS]
     fa[:] = 0.0
     ft[:] = 0.0
@@ -108,11 +112,14 @@ def nodal_forces(d, vel, acc, packed, sections, contact, flags, out, touching):
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def strain_energy(q, fam, tab, consts, wts):
-    """Higher-order strain energy (J) of generalized displacement q (``fam``, ``tab`` plain
-    tuples of ``forces.ModalFamilies``, ``forces.ShapeTables``)."""
-    ia, it, iy, iz, phia, phit, phil, sign, _ = fam
-    t_du, t_tx, t_dtx, t_dv, t_tz, t_dtz, t_dw, t_ty, t_dty = tab
+def strain_energy(q, modes, tab, consts, wts):
+    """Higher-order strain energy (J) of generalized displacement q (``modes`` the
+    ``forces.ModalFamilies``, ``tab`` the ``forces.ShapeTables``)."""
+    ia, it, iy, iz = modes.axial, modes.torsional, modes.lateral_y, modes.lateral_z
+    phia, phit = modes.phi_axial, modes.phi_torsional
+    phil, sign = modes.phi_lateral, modes.rotation_sign
+    t_du, t_tx, t_dtx, t_dv, t_dtz = tab.du, tab.tx, tab.dtx, tab.dv, tab.dtz
+    t_dw, t_dty = tab.dw, tab.dty
     ua = phia @ q[ia]
     ut = phit @ q[it]
     uy = phil @ q[iy]

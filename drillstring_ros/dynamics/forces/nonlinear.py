@@ -64,10 +64,7 @@ class ShapeTables(NamedTuple):
 
 class ContactLaw(NamedTuple):
     """Borehole contact at the nodes: radial gap and outer radius (m), laterally free nodes,
-    spring stiffness k_ip (N/m), friction coefficient mu and sign smoothing speed (rad/s).
-
-    The kernels receive these packs as plain tuples in this field order (a named tuple costs
-    the compiled kernels' dispatcher several microseconds per call)."""
+    spring stiffness k_ip (N/m), friction coefficient mu and sign smoothing speed (rad/s)."""
 
     gap: np.ndarray
     radius: np.ndarray
@@ -75,6 +72,26 @@ class ContactLaw(NamedTuple):
     stiffness: float
     friction: float
     smoothing_speed: float
+
+
+class NodalForces(NamedTuple):
+    """The nodal nonlinear forces of the element kernel by family (overwritten each call)."""
+
+    axial: np.ndarray  # (n_nodes,) N
+    torsional: np.ndarray  # (n_nodes,) N m
+    lateral_y: np.ndarray  # (2 n_nodes,) the xy plane's (v, θz): N, N m interleaved
+    lateral_z: np.ndarray  # (2 n_nodes,) the xz plane's (w, θy)
+
+
+class ForceTables(NamedTuple):
+    """What the compiled kernels need of the nonlinear forces of one modal basis."""
+
+    modes: ModalFamilies
+    packed: np.ndarray  # element.pack_tables: shape rows, weights, u_S' by Gauss point
+    sections: np.ndarray  # (n_el, 6) section constants element.YOUNG..DENSITY
+    contact: ContactLaw
+    flags: np.ndarray  # (3,) bool: element.FINITE_STRAIN, GYROSCOPIC, IMPACTS switched on
+    work: NodalForces
 
 
 class NonlinearForces:
@@ -106,7 +123,7 @@ class NonlinearForces:
         sign = np.where(field_of(rows_z) == TY, -1.0, 1.0)
         if not np.array_equal(block(rows_z, iz), sign[:, None] * lateral_modes[:, : iz.size]):
             raise ValueError('the xz-plane modes are not the mirrored xy-plane modes')
-        self.fam = ModalFamilies(
+        self.modes = ModalFamilies(
             ia,
             it,
             iy,
@@ -161,33 +178,24 @@ class NonlinearForces:
             float(config.contact.smoothing_speed),
         )
         self.n = phi.shape[1]
-        self.work = (
+        self.work = NodalForces(
             np.zeros(n_nodes),
             np.zeros(n_nodes),
             np.zeros(2 * n_nodes),
             np.zeros(2 * n_nodes),
+        )
+        self.tables = ForceTables(
+            self.modes, self.packed, self.sections, self.contact, self.flags, self.work
         )
         self.node_v = np.ascontiguousarray(phi[dof(nodes, V)])
         self.node_w = np.ascontiguousarray(phi[dof(nodes, W)])
-
-    def args(self) -> tuple:
-        """Arguments of ``projection.modal_forces_rows`` after (q, v, acc): (fam, packed
-        tables, sections, contact, flags, work), the packs as plain tuples."""
-        return (
-            tuple(self.fam),
-            self.packed,
-            self.sections,
-            tuple(self.contact),
-            self.flags,
-            self.work,
-        )
 
     def evaluate(self, q: np.ndarray, v: np.ndarray, acc: np.ndarray):
         """Reduced nonlinear force (n,) and per-node contact flags."""
         touching = np.zeros((1, len(self.gap)), dtype=np.bool_)
         f = modal_forces_rows(
             *(np.ascontiguousarray(x, dtype=float).reshape(1, -1) for x in (q, v, acc)),
-            *self.args(),
+            self.tables,
             touching,
         )
         return f[0], touching[0]
@@ -195,7 +203,7 @@ class NonlinearForces:
     def strain_energy(self, q: np.ndarray) -> float:
         """Higher-order strain energy (J) at generalized displacement q, same quadrature."""
         q = np.ascontiguousarray(q, dtype=float)
-        return float(strain_energy(q, tuple(self.fam), tuple(self.tab), self.consts, self.weights))
+        return float(strain_energy(q, self.modes, self.tab, self.consts, self.weights))
 
 
 def _node_outer_radius(model) -> np.ndarray:

@@ -16,6 +16,8 @@ row (1, k), which the products read as a scaling.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
@@ -24,6 +26,25 @@ from drillstring_ros.dynamics.forces.native import c_rows_product
 
 PAIR_TOLERANCE = 1e-12  # relative difference of the two planes' blocks left to round-off
 DIAGONAL_TOLERANCE = 1e-14  # off-diagonal entries of a diagonal block relative to its largest
+
+
+class FamilyBlocks(NamedTuple):
+    """A block-diagonal reduced matrix by mode family, as ``paired_blocks`` holds it."""
+
+    axial: np.ndarray  # (n_a, n_a), or its diagonal (1, n_a)
+    torsional: np.ndarray  # (n_t, n_t), or its diagonal (1, n_t)
+    lateral_y: np.ndarray  # (n_y, n_y), or its diagonal (1, n_y)
+    lateral_z: np.ndarray  # (n_z, n_z), its diagonal, or empty: the lateral_y block for both
+    lateral_y_t: np.ndarray  # lateral_y transposed (contiguous) when held full, else empty
+    lateral_z_t: np.ndarray  # lateral_z transposed (contiguous) when held full, else empty
+
+
+class RowScratch(NamedTuple):
+    """Scratch arrays of the ``*_into`` products of R rows, 2 per row (the lateral planes)."""
+
+    planes: np.ndarray  # (2 R, n_y) lateral coordinates of both planes, zero past n_z
+    products: np.ndarray  # (2 R, n_y) their products
+    nodal: np.ndarray  # (2 R, 2 n_nodes) nodal lateral fields
 
 
 def _diagonal_row(block: np.ndarray) -> np.ndarray:
@@ -38,18 +59,24 @@ def _diagonal_row(block: np.ndarray) -> np.ndarray:
     return block
 
 
-def paired_blocks(blocks: tuple) -> tuple:
-    """Family blocks (axial, torsional, y, z) with the z block emptied when it equals the y
-    block to ``PAIR_TOLERANCE`` relative to the largest entry, and the blocks diagonal to
-    ``DIAGONAL_TOLERANCE`` held as their diagonal (module docstring); a fifth and a sixth entry
-    hold the y and z blocks transposed (contiguous) where they are held as full blocks, for
-    ``rows_product_into``, else they are empty."""
-    by, bz = blocks[2], blocks[3]
-    scale = np.abs(by).max() if by.size else 0.0
-    if by.shape == bz.shape and np.all(np.abs(by - bz) <= PAIR_TOLERANCE * scale):
-        blocks = (*blocks[:3], np.zeros((0, 0)))
-    held = tuple(_diagonal_row(b) for b in blocks)
-    return (*held, *(_transposed(held[i], blocks[i]) for i in (2, 3)))
+def paired_blocks(axial, torsional, lateral_y, lateral_z) -> FamilyBlocks:
+    """The family blocks with the z block emptied when it equals the y block to
+    ``PAIR_TOLERANCE`` relative to the largest entry, and the blocks diagonal to
+    ``DIAGONAL_TOLERANCE`` held as their diagonal (module docstring); the lateral blocks held
+    full are also held transposed (contiguous), for ``rows_product_into``."""
+    scale = np.abs(lateral_y).max() if lateral_y.size else 0.0
+    same = lateral_y.shape == lateral_z.shape
+    if same and np.all(np.abs(lateral_y - lateral_z) <= PAIR_TOLERANCE * scale):
+        lateral_z = np.zeros((0, 0))
+    held_y, held_z = _diagonal_row(lateral_y), _diagonal_row(lateral_z)
+    return FamilyBlocks(
+        _diagonal_row(axial),
+        _diagonal_row(torsional),
+        held_y,
+        held_z,
+        _transposed(held_y, lateral_y),
+        _transposed(held_z, lateral_z),
+    )
 
 
 def _transposed(held: np.ndarray, block: np.ndarray) -> np.ndarray:
@@ -73,7 +100,7 @@ def scratch(rows, ny, n_nodes):
     """The scratch arrays of the ``*_into`` products of ``rows`` rows, 2 per row (the planes):
     the lateral coordinates of both planes stacked (n_y columns, zero past n_z), their products
     (n_y) and the nodal lateral fields (2 n_nodes)."""
-    return (
+    return RowScratch(
         np.zeros((2 * rows, ny)),
         np.empty((2 * rows, ny)),
         np.empty((2 * rows, 2 * n_nodes)),
@@ -83,7 +110,7 @@ def scratch(rows, ny, n_nodes):
 @njit(cache=True)
 def scratch_rows(work, rows):
     """The part of a ``scratch`` for the first ``rows`` rows (views)."""
-    return (work[0][: 2 * rows], work[1][: 2 * rows], work[2][: 2 * rows])
+    return RowScratch(work.planes[: 2 * rows], work.products[: 2 * rows], work.nodal[: 2 * rows])
 
 
 @njit(cache=True)
@@ -113,8 +140,8 @@ def _full_rows(block_t, ix, x, out, work):
     """out[:, ix] = x[:, ix] @ block.T for a full block (``block_t`` its transpose, contiguous)
     by the C loop, through the parts of the ``scratch`` ``work`` that hold no zeros."""
     rows, k = x.shape[0], ix.size
-    xs = work[2].ravel()[: rows * k].reshape(rows, k)
-    ps = work[1].ravel()[: rows * k].reshape(rows, k)
+    xs = work.nodal.ravel()[: rows * k].reshape(rows, k)
+    ps = work.products.ravel()[: rows * k].reshape(rows, k)
     for r in range(rows):
         for i in range(k):
             xs[r, i] = x[r, ix[i]]
@@ -125,58 +152,60 @@ def _full_rows(block_t, ix, x, out, work):
 
 
 @njit(cache=True)
-def block_rows_into(blocks, idx, x, out, work):
+def block_rows_into(blocks, modes, x, out, work):
     """out (R, n) = each row of x (R, n) times a block-diagonal matrix held as ``paired_blocks``
-    (``work`` the ``scratch`` of R rows)."""
+    (``modes`` the ``forces.ModalFamilies``: the coordinates of each family, ``work`` the
+    ``scratch`` of R rows)."""
     rows = x.shape[0]
-    _small_rows(blocks[0], idx[0], x, out)
-    _small_rows(blocks[1], idx[1], x, out)
-    iy, iz = idx[2], idx[3]
+    _small_rows(blocks.axial, modes.axial, x, out)
+    _small_rows(blocks.torsional, modes.torsional, x, out)
+    iy, iz = modes.lateral_y, modes.lateral_z
+    by, bz = blocks.lateral_y, blocks.lateral_z
     if iy.size == 0:
         return
-    if blocks[2].shape[0] != iy.size:
-        _scaled_rows(blocks[2], iy, x, out)
-        _small_rows(blocks[3] if blocks[3].size else blocks[2][:, : iz.size], iz, x, out)
+    if by.shape[0] != iy.size:
+        _scaled_rows(by, iy, x, out)
+        _small_rows(bz if bz.size else by[:, : iz.size], iz, x, out)
         return
-    if blocks[3].size == 0 and iz.size > 0:
+    if bz.size == 0 and iz.size > 0:
         ny, nz = iy.size, iz.size
-        stacked, prod, _ = work  # rows 2 r, 2 r + 1: the planes of row r
+        stacked, prod = work.planes, work.products  # rows 2 r, 2 r + 1: the planes of row r
         for r in range(rows):
             for k in range(ny):
                 stacked[2 * r, k] = x[r, iy[k]]
             for k in range(nz):
                 stacked[2 * r + 1, k] = x[r, iz[k]]
-        rows_product_into(stacked, blocks[4], prod)
+        rows_product_into(stacked, blocks.lateral_y_t, prod)
         for r in range(rows):
             for k in range(ny):
                 out[r, iy[k]] = prod[2 * r, k]
             for k in range(nz):
                 out[r, iz[k]] = prod[2 * r + 1, k]
         return
-    _full_rows(blocks[4], iy, x, out, work)
-    if blocks[3].shape[0] != iz.size:
-        _scaled_rows(blocks[3], iz, x, out)
+    _full_rows(blocks.lateral_y_t, iy, x, out, work)
+    if bz.shape[0] != iz.size:
+        _scaled_rows(bz, iz, x, out)
     elif iz.size:
-        _full_rows(blocks[5], iz, x, out, work)
+        _full_rows(blocks.lateral_z_t, iz, x, out, work)
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def nodal_rows_into(x, fam, out, work):
+def nodal_rows_into(x, modes, out, work):
     """out (R, 6 n_nodes) = the nodal displacement fields of the rows of x (R, n): per row u, θx
     (n_nodes each), the xy plane's (v, θz) and the xz plane's (w, θy) interleaved (2 n_nodes
-    each). ``fam`` the ``forces.ModalFamilies`` as a plain tuple, ``work`` the ``scratch`` of R
-    rows."""
-    ia, it, iy, iz, phia, phit, _, sign, phil_t = fam
+    each). ``modes`` the ``forces.ModalFamilies``, ``work`` the ``scratch`` of R rows."""
+    ia, it, iy, iz = modes.axial, modes.torsional, modes.lateral_y, modes.lateral_z
+    phia, phit, sign = modes.phi_axial, modes.phi_torsional, modes.rotation_sign
     rows = x.shape[0]
     n_nodes = phia.shape[0]
     ny, nz = iy.size, iz.size
-    modal, _, nodal = work  # row 2 r: the xy plane's coordinates of row r, 2 r + 1 the xz plane's
+    modal, nodal = work.planes, work.nodal  # row 2 r: row r's xy-plane coordinates, 2 r + 1 xz
     for r in range(rows):
         for k in range(ny):
             modal[2 * r, k] = x[r, iy[k]]
         for k in range(nz):
             modal[2 * r + 1, k] = x[r, iz[k]]
-    rows_product_into(modal, phil_t, nodal)
+    rows_product_into(modal, modes.phi_lateral_t, nodal)
     for r in range(rows):
         for i in range(n_nodes):
             s = 0.0
@@ -193,40 +222,41 @@ def nodal_rows_into(x, fam, out, work):
 
 
 @njit(cache=True)
-def nodal_rows(x, fam):
+def nodal_rows(x, modes):
     """The nodal displacement fields (R, 6 n_nodes) of the rows of x (R, n) as a new array
     (``nodal_rows_into``)."""
     rows = x.shape[0]
-    out = np.empty((rows, 6 * fam[4].shape[0]))
-    nodal_rows_into(x, fam, out, scratch(rows, fam[2].size, fam[4].shape[0]))
+    n_nodes = modes.phi_axial.shape[0]
+    out = np.empty((rows, 6 * n_nodes))
+    nodal_rows_into(x, modes, out, scratch(rows, modes.lateral_y.size, n_nodes))
     return out
 
 
 @njit(cache=True)
-def nodal_fields(q, v, a, fam):
+def nodal_fields(q, v, a, modes):
     """The nodal fields (3, 6 n_nodes) of one realization's q, v, a (``nodal_rows``)."""
-    return nodal_rows(np.vstack((q.reshape(1, -1), v.reshape(1, -1), a.reshape(1, -1))), fam)
+    return nodal_rows(np.vstack((q.reshape(1, -1), v.reshape(1, -1), a.reshape(1, -1))), modes)
 
 
 @njit(cache=True, fastmath=CONTRACT)
-def nodal_forces_rows_into(
-    d, vel, acc, fam, packed, sections, contact, flags, work, touching, f, rows_work
-):
+def nodal_forces_rows_into(d, vel, acc, tables, touching, f, rows_work):
     """f (R, n) = the reduced nonlinear forces of nodal fields (``nodal_rows`` layout,
     (R, 6 n_nodes) each): displacement d, velocity vel, acceleration acc. ``touching``
-    (R, n_nodes) is overwritten; ``work`` the scratch arrays of ``forces.NonlinearForces``,
-    ``rows_work`` the ``scratch`` of R rows."""
-    ia, it, iy, iz, phia, phit, phil, sign, _ = fam
-    fa, ft, fy, fz = work
+    (R, n_nodes) is overwritten; ``tables`` the ``forces.ForceTables``, ``rows_work`` the
+    ``scratch`` of R rows."""
+    modes, out = tables.modes, tables.work
+    ia, it, iy, iz = modes.axial, modes.torsional, modes.lateral_y, modes.lateral_z
+    phia, phit, sign = modes.phi_axial, modes.phi_torsional, modes.rotation_sign
+    fa, ft, fy, fz = out.axial, out.torsional, out.lateral_y, out.lateral_z
     rows = d.shape[0]
     n_nodes = phia.shape[0]
     ny, nz = iy.size, iz.size
-    _, lateral, back = rows_work  # back: rows (xy, xz) plane of each row
+    lateral, back = rows_work.products, rows_work.nodal  # back: (xy, xz) plane rows of each row
     for r in range(rows):
         dr = np.ascontiguousarray(d[r])  # (no copy of a row of a contiguous array)
         vr = np.ascontiguousarray(vel[r])
         ar = np.ascontiguousarray(acc[r])
-        nodal_forces(dr, vr, ar, packed, sections, contact, flags, work, touching[r])
+        nodal_forces(dr, vr, ar, tables, touching[r])
         for i in range(2 * n_nodes):
             back[2 * r, i] = fy[i]
             back[2 * r + 1, i] = sign[i] * fz[i]
@@ -241,7 +271,7 @@ def nodal_forces_rows_into(
                 s += phit[i, k] * ft[i]
             f[r, it[k]] = s
     if ny:
-        rows_product_into(back, phil, lateral)
+        rows_product_into(back, modes.phi_lateral, lateral)
         for r in range(rows):
             for k in range(ny):
                 f[r, iy[k]] = lateral[2 * r, k]
@@ -250,34 +280,16 @@ def nodal_forces_rows_into(
 
 
 @njit(cache=True)
-def nodal_forces_rows(d, vel, acc, fam, packed, sections, contact, flags, work, touching):
-    """The reduced nonlinear forces (R, n) of nodal fields as a new array
-    (``nodal_forces_rows_into``)."""
-    ia, it, iy, iz, phia = fam[:5]
-    rows = d.shape[0]
-    f = np.zeros((rows, ia.size + it.size + iy.size + iz.size))
-    rows_work = scratch(rows, iy.size, phia.shape[0])
-    nodal_forces_rows_into(
-        d, vel, acc, fam, packed, sections, contact, flags, work, touching, f, rows_work
-    )
-    return f
-
-
-@njit(cache=True)
-def modal_forces_rows(q, v, acc, fam, packed, sections, contact, flags, work, touching):
+def modal_forces_rows(q, v, acc, tables, touching):
     """Reduced nonlinear forces (R, n) of the rows of q, v, acc (their nodal fields by one
-    ``nodal_rows``, then ``nodal_forces_rows``); ``touching`` (R, n_nodes) is overwritten."""
+    ``nodal_rows``, then ``nodal_forces_rows_into``); ``touching`` (R, n_nodes) is
+    overwritten."""
     rows = q.shape[0]
-    fields = nodal_rows(np.vstack((q, v, acc)), fam)
-    return nodal_forces_rows(
-        fields[:rows],
-        fields[rows : 2 * rows],
-        fields[2 * rows :],
-        fam,
-        packed,
-        sections,
-        contact,
-        flags,
-        work,
-        touching,
-    )
+    modes = tables.modes
+    fields = nodal_rows(np.vstack((q, v, acc)), modes)
+    n = modes.axial.size + modes.torsional.size + modes.lateral_y.size + modes.lateral_z.size
+    f = np.zeros((rows, n))
+    rows_work = scratch(rows, modes.lateral_y.size, modes.phi_axial.shape[0])
+    d, vel, a = fields[:rows], fields[rows : 2 * rows], fields[2 * rows :]
+    nodal_forces_rows_into(d, vel, a, tables, touching, f, rows_work)
+    return f

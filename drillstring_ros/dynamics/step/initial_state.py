@@ -14,16 +14,26 @@ picks the shape, in the xy plane, of peak ``operation.initial_lateral_deflection
 
 The shape (deflection v and slope theta_z = v') is M-projected on the modal basis; the
 deflection it gives must stay inside the radial clearance at every node, else ConfigError.
+``initial_state`` puts the whole state of a run at t = 0 together (the paper's: uniform axial
+speed at the initial rate of penetration and rotation, the bent string, the twist that carries
+the initial TOB when ``operation.initial_twist``).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from drillstring_ros.config import Config, ConfigError
+from drillstring_ros.dynamics.bit import law
+from drillstring_ros.dynamics.forces.projection import nodal_fields
+from drillstring_ros.dynamics.rig.top_drive import drive_state
+from drillstring_ros.dynamics.step import state as slot
 from drillstring_ros.dynamics.step.newmark import bordered_solve
-from drillstring_ros.dynamics.step.stages import ROTATION
-from drillstring_ros.model.dofs import TX, TZ, V, dof, field
+from drillstring_ros.dynamics.step.records import StepState
+from drillstring_ros.dynamics.step.stages import AXIAL, ROTATION
+from drillstring_ros.model.dofs import TX, TZ, U, V, dof, field
 from drillstring_ros.model.modal import ModalBasis
 
 
@@ -79,3 +89,57 @@ def static_twist(
     top_modes = basis.phi[dof(0, TX)]
     twist[it], _ = bordered_solve(Kr[np.ix_(it, it)], top_modes[it], load)
     return twist
+
+
+def initial_state(config: Config, reduced, bit_law: law.BitLaw) -> tuple[StepState, float]:
+    """The state of a run at t = 0 on the ``ReducedModel`` ``reduced`` with the law
+    ``bit_law`` (module docstring), and the hole bottom there (m, the bit's axial displacement):
+    the bit drilling at the initial WOB, the top at the setpoint ``operation.top_speed``."""
+    op = config.operation
+    basis = reduced.basis
+    phi = basis.phi
+    p = bit_law.params
+    stiffness, damping = reduced.matrices(op.initial_wob)
+    bit_modes, top_modes = reduced.bit_modes, reduced.top_modes
+    omega0 = op.top_speed
+    rop0 = law.consistent_rop(bit_law, op.initial_wob, omega0)
+    vel = np.zeros(phi.shape[0])
+    vel[field(U)] = rop0
+    vel[field(TX)] = omega0
+    v = np.linalg.solve(reduced.mass, phi.T @ (reduced.fe_mass @ vel))  # M-projection
+    q = lateral_coordinates(config, basis, reduced.forces.gap)
+    on_rock = config.physics.bit_rock
+    wob_m0 = law.mean_wob(rop0, omega0, p) if omega0 != 0.0 else op.initial_wob
+    tob0 = 0.0
+    if on_rock:
+        _, tob_r = law.random_forces(wob_m0, rop0, omega0, p, bit_law.germ)
+        tob0 = float(tob_r)
+    if op.initial_twist:
+        q += static_twist(basis, stiffness, damping @ v, bit_modes, tob0)
+    f, touching = reduced.forces.evaluate(q, v, np.zeros_like(q))
+    # Bit force at t = 0: on bottom the law balances the static reaction (F_u = 0); with the
+    # bit-rock law off, only the static compensation f_c acts (as in every step).
+    f_u = 0.0 if on_rock else op.initial_wob
+    rhs = f + bit_modes @ np.array([f_u, -tob0]) - damping @ v - stiffness @ q
+    acc, mu = bordered_solve(reduced.mass, top_modes, rhs)
+    acc = np.ascontiguousarray(acc)
+    hole = float((bit_modes.T @ q)[AXIAL])
+    st = slot.new_state()
+    st[slot.TOP_ANGLE] = float(top_modes @ q)
+    st[slot.TOP_SPEED] = st[slot.SETPOINT] = omega0
+    if on_rock:
+        st[slot.BIT_CONTACT] = law.DRILLING
+        st[slot.HOLE] = hole
+    else:
+        st[slot.HOLE] = math.inf  # off bottom for ever: the bit never reaches the rock
+    st[slot.BIT_SPEED_GUESS] = omega0
+    st[slot.MEAN_WOB_GUESS] = wob_m0
+    st[slot.WOB] = st[slot.LAST_RAW_WOB] = op.initial_wob
+    st[slot.TOB] = tob0
+    # M a + b mu = rhs: the top torque is -mu
+    st[slot.TOP_TORQUE] = st[slot.LAST_MULTIPLIER] = -mu
+    st[slot.STATIC_WOB] = st[slot.WOB_SETPOINT] = op.initial_wob
+    pi = config.top_drive.model == 'pi'
+    drive = drive_state(omega0, -mu) if pi else np.empty(0)
+    fields = nodal_fields(q, v, acc, reduced.forces.modes)
+    return StepState(q, v, acc, fields, st, touching, drive), hole

@@ -32,32 +32,32 @@ fields are projected afresh after every step whose count is a multiple of ``REPR
 (8: the nodal accelerations stay within about 1e-8 of a fresh projection, relative to their
 largest). A run is the same, bit for bit, however it is split into calls.
 
-The state vector and the counters are indexed by the names of ``dynamics.state``.
+The kernel's arguments are the named records of ``records``; the state slots and the counters
+are indexed by the names of ``state``.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from drillstring_ros.dynamics.forces.projection import (
+    FamilyBlocks,
     block_rows_into,
     nodal_fields,
     nodal_forces_rows_into,
     nodal_rows_into,
     paired_blocks,
 )
+from drillstring_ros.dynamics.step.records import NewmarkCoefficients, StepOperators, StepOutcome
 from drillstring_ros.dynamics.step.stages import (
     AXIAL,
     REPROJECT_STEPS,
     ROTATION,
-    _bit_forces,
     accepted,
     all_finite,
     begin_step,
+    bit_forces,
     commit_step,
     newmark_commit,
     newmark_predictor,
@@ -78,52 +78,26 @@ from drillstring_ros.dynamics.step.state import (
 )
 
 
-class NewmarkCoefficients(NamedTuple):
-    """Scalar coefficients of a Newmark step of size dt."""
-
-    a0: float  # 1 / (beta dt^2), 1/s^2
-    a1: float  # gamma / (beta dt), 1/s
-    beta: float
-    gamma: float
-    top_stiffness: float  # 1 / (b^T S^-1 b): lambda = theta top_stiffness - r_top . rhs
-
-
-@dataclass(frozen=True)
-class StepOperators:
-    """Constant matrices of a Newmark step of size ``dt`` (s)."""
-
-    dt: float
-    coef: NewmarkCoefficients
-    P_blocks: tuple  # constrained solution operator P, its diagonal blocks by family
-    c: np.ndarray  # (n,) response to the imposed top rotation
-    PB: np.ndarray  # (n, 2) response to unit bit forces
-    Wb: np.ndarray  # (2, 2) bit velocity compliance
-    r_top: np.ndarray  # (n,) lambda = theta top_stiffness - r_top . rhs
-
-    def args(self) -> tuple:
-        """Arguments of ``run_steps`` for these operators (``coef`` as a plain tuple: cheaper to
-        dispatch)."""
-        return (tuple(self.coef), self.P_blocks, self.c, self.PB, self.Wb, self.r_top)
-
-
-def family_blocks(matrix: np.ndarray, idx: tuple) -> tuple:
-    """Diagonal blocks of a reduced matrix for the coordinate groups ``idx`` (axial, torsional,
-    lateral y, lateral z), as ``projection.paired_blocks``. The straight-string linear
-    operators couple no two families, so these are its only non-zero entries; ValueError if
-    that is not so."""
+def family_blocks(matrix: np.ndarray, modes) -> FamilyBlocks:
+    """Diagonal blocks of a reduced matrix for the coordinate groups of the
+    ``forces.ModalFamilies`` ``modes`` (axial, torsional, lateral y, lateral z), as
+    ``projection.paired_blocks``. The straight-string linear operators couple no two families,
+    so these are its only non-zero entries; ValueError if that is not so."""
+    groups = (modes.axial, modes.torsional, modes.lateral_y, modes.lateral_z)
     mask = np.zeros(matrix.shape, dtype=bool)
-    for ix in idx:
+    for ix in groups:
         mask[np.ix_(ix, ix)] = True
     if np.any(matrix[~mask] != 0.0):
         raise ValueError('reduced matrix couples two mode families: block products do not apply')
-    return paired_blocks(tuple(np.ascontiguousarray(matrix[np.ix_(ix, ix)]) for ix in idx))
+    return paired_blocks(*(np.ascontiguousarray(matrix[np.ix_(ix, ix)]) for ix in groups))
 
 
 def step_operators(
-    Mr, Cr, Kr, bit_modes, top_modes, dt: float, beta: float, gamma: float, idx: tuple
+    Mr, Cr, Kr, bit_modes, top_modes, dt: float, beta: float, gamma: float, modes
 ) -> StepOperators:
-    """Precompute the constant operators of a step (``bit_modes`` B (n, 2), ``top_modes`` b
-    (n,), ``idx`` the coordinate groups by family)."""
+    """Precompute the constant operators of a step of ``dt`` (s) for the reduced mass, damping
+    and stiffness ``Mr``, ``Cr``, ``Kr`` (``bit_modes`` B (n, 2), ``top_modes`` b (n,),
+    ``modes`` the ``forces.ModalFamilies``)."""
     a0 = 1.0 / (beta * dt * dt)
     a1 = gamma / (beta * dt)
     S = Kr + a0 * Mr + a1 * Cr
@@ -135,9 +109,11 @@ def step_operators(
     PB = np.ascontiguousarray(P @ bit_modes)
     Wb = np.ascontiguousarray(a1 * (bit_modes.T @ PB))
     return StepOperators(
-        dt,
+        float(dt),
         NewmarkCoefficients(float(a0), float(a1), float(beta), float(gamma), float(1.0 / bs)),
-        family_blocks(P, idx),
+        family_blocks(Mr, modes),
+        family_blocks(Cr, modes),
+        family_blocks(P, modes),
         np.ascontiguousarray(s / bs),
         PB,
         Wb,
@@ -146,107 +122,72 @@ def step_operators(
 
 
 @njit(cache=True, nogil=True)  # releases the GIL: the node's executor threads run meanwhile
-def run_steps(
-    n_steps,
-    dt,
-    q,
-    v,
-    a,
-    fields,
-    state,
-    counters,
-    touching,
-    Mr_b,
-    Cr_b,
-    idx,
-    bit_modes,
-    top_modes,
-    coef,
-    P_b,
-    c,
-    PB,
-    Wb,
-    r_top,
-    max_accel,
-    drive,
-    drive_params,
-    wob_rate,
-    law_p,
-    law_g,
-    tol,
-    max_iter,
-    force_args,
-    workspace,
-):
-    """Advance up to ``n_steps`` steps of size dt in place; returns the number of good steps.
-    ``fields`` (3, 6 n_nodes) are the nodal fields of q, v, a (``projection.nodal_fields``),
-    advanced with them; ``workspace`` is ``step_workspace``, overwritten.
+def run_steps(n_steps, dt, model, law, germ, state, counters, work):
+    """Advance the ``records.StepState`` ``state`` by up to ``n_steps`` steps of size dt in
+    place with the ``records.StepModel`` ``model`` (its operators those of dt) and the bit law
+    ``law``, ``germ`` (``LawParams``, ``GermEntries``); returns the number of good steps.
+    ``state.fields`` are the nodal fields of q, v, a, advanced with them; ``work`` is a
+    ``records.StepWorkspace``, overwritten.
 
-    A step whose fixed point does not converge in ``max_iter`` iterations (or whose bit solve
-    fails) is not applied: the state stays at the last good step and the count is returned.
+    A step whose fixed point does not converge in ``model.solver.max_iterations`` iterations
+    (or whose bit solve fails) is not applied: the state stays at the last good step and the
+    count is returned.
 
-    With an empty ``drive`` the top speed is the kinematic drive's (the setpoint approached at
-    ``max_accel`` rad/s^2); otherwise ``drive`` is the PI drive's state (dynamics.top_drive),
-    advanced against the top torque of the last step (``drive_params`` its parameters). The
-    static WOB (the compensation force at the bit) approaches the WOB setpoint at ``wob_rate``
-    N/s.
+    With an empty ``state.drive`` the top speed is the kinematic drive's (the setpoint
+    approached at ``model.rig.max_top_accel`` rad/s^2); otherwise it is the PI drive's state
+    (rig.top_drive), advanced against the top torque of the last step. The static WOB (the
+    compensation force at the bit) approaches the WOB setpoint at ``model.rig.wob_rate`` N/s.
     """
-    a1, top_stiffness = coef[1], coef[4]  # NewmarkCoefficients
-    (
-        bit_rows,
-        new_touching,
-        bit_force,
-        rhs,
-        qk,
-        terms,
-        history,
-        damping,
-        forces,
-        q_free,
-        bit_terms,
-        bit_disp_free,
-        bit_speed_free,
-        nd_k,
-        nd_vk,
-        nd_ak,
-        nd_vh,
-        work,
-    ) = workspace
+    ops = model.operators
+    coef = ops.coefficients
+    a1 = coef.a1
+    modes = model.forces.modes
+    bit_rows = model.bit_rows
+    tol, max_iter = model.solver.tolerance, model.solver.max_iterations
+    q, v, a, fields, slots = state.q, state.v, state.a, state.fields, state.slots
+    touching, drive = state.touching, state.drive
+    new_touching, bit_force, rhs, qk = work.touching, work.bit_force, work.rhs, work.iterate
+    terms, history = work.history_terms, work.history
+    damping, forces = work.damping_history, work.forces
+    q_free, bit_terms = work.free, work.bit_history
+    bit_disp_free, bit_speed_free = work.bit_disp_free, work.bit_speed_free
+    nd_k, nd_vk, nd_ak = work.nodal_iterate, work.nodal_velocity, work.nodal_acceleration
+    nd_vh, rows_work = work.nodal_velocity_history, work.rows
+    c, PB, Wb = ops.top_response, ops.bit_response, ops.bit_compliance
     touching_rows = new_touching.reshape(1, -1)
     new_drive = drive.copy()
     nq = q.size
-    fam = force_args[0]
     nd_q, nd_v, nd_a = fields[0], fields[1], fields[2]  # the nodal fields (module docstring)
     vel_history = terms[0]
     bit_vel_history, bit_disp_start = bit_terms[0], bit_terms[1]
     for n in range(n_steps):
-        new_speed, wob0, theta = begin_step(
-            state, drive, new_drive, drive_params, max_accel, wob_rate, dt
-        )
+        new_speed, wob0, theta = begin_step(slots, drive, new_drive, model.rig, dt)
         step_history(q, v, a, coef, dt, bit_rows, terms, qk, bit_terms)
-        block_rows_into(Mr_b, idx, terms[1:2], history, work)
-        block_rows_into(Cr_b, idx, terms[2:3], damping, work)
+        block_rows_into(ops.mass, modes, terms[1:2], history, rows_work)
+        block_rows_into(ops.damping, modes, terms[2:3], damping, rows_work)
         for i in range(nq):
             history[0, i] += damping[0, i]
         newmark_predictor(nd_q, nd_v, nd_a, coef, dt, nd_k[0], nd_vh)
-        mode = state[BIT_CONTACT]
-        w_guess = state[BIT_SPEED_GUESS]
-        wob_guess = state[MEAN_WOB_GUESS]
+        mode = slots[BIT_CONTACT]
+        w_guess = slots[BIT_SPEED_GUESS]
+        wob_guess = slots[MEAN_WOB_GUESS]
         wob = 0.0
         tob = 0.0
         wob_raw = 0.0
         converged = False
         iters = 0
         last_change = 0.0
-        contraction = state[CONTRACTION]
+        contraction = slots[CONTRACTION]
         unmeasured = counters[UNMEASURED_STEPS]
         for it in range(max_iter):
             iters = it + 1
             newmark_rates(nd_k[0], nd_q, nd_v, nd_a, nd_vh, coef, dt, nd_vk[0], nd_ak[0])
-            nodal_forces_rows_into(nd_k, nd_vk, nd_ak, *force_args, touching_rows, forces, work)
+            nodal_forces_rows_into(
+                nd_k, nd_vk, nd_ak, model.forces, touching_rows, forces, rows_work
+            )
             for i in range(nq):
                 rhs[i] = history[0, i] + forces[0, i]
-            block_rows_into(P_b, idx, rhs.reshape(1, -1), q_free, work)
+            block_rows_into(ops.solution, modes, rhs.reshape(1, -1), q_free, rows_work)
             d0 = d1 = 0.0
             for i in range(nq):
                 x = q_free[0, i] + c[i] * theta
@@ -258,19 +199,19 @@ def run_steps(
                 bit_speed_free[j] = (
                     a1 * (bit_disp_free[j] - bit_disp_start[j]) + bit_vel_history[j]
                 )
-            ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = _bit_forces(
+            ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = bit_forces(
                 bit_speed_free,
                 bit_disp_free,
                 Wb,
                 a1,
-                state[BIT_CONTACT],
-                state[HOLE],
+                slots[BIT_CONTACT],
+                slots[HOLE],
                 wob0,
-                law_p,
-                law_g,
+                law,
+                germ,
                 w_guess,
                 wob_guess,
-                state[LAST_RAW_WOB],
+                slots[LAST_RAW_WOB],
             )
             if not ok:
                 break
@@ -295,52 +236,45 @@ def run_steps(
                 contraction,
                 unmeasured,
                 tol,
-                mode == state[BIT_CONTACT] and same_flags(new_touching, touching),
+                mode == slots[BIT_CONTACT] and same_flags(new_touching, touching),
             )
             if converged:
                 break
             last_change = change
-            nodal_rows_into(qk.reshape(1, -1), fam, nd_k, work)
+            nodal_rows_into(qk.reshape(1, -1), modes, nd_k, rows_work)
         if not converged or not all_finite(qk):
             return n
         top_torque = top_multiplier(
-            theta, top_stiffness, rhs, bit_modes, bit_force[AXIAL], bit_force[ROTATION], r_top
+            theta,
+            coef.top_stiffness,
+            rhs,
+            model.bit_modes,
+            bit_force[AXIAL],
+            bit_force[ROTATION],
+            ops.top_row,
         )
-        commit_step(
-            q,
-            v,
-            a,
-            qk,
-            coef,
-            dt,
-            vel_history,
-            touching,
-            new_touching,
-            state,
-            counters,
-            drive,
-            new_drive,
-            bit_rows,
-            (
-                theta,
-                new_speed,
-                wob0,
-                mode,
-                w_guess,
-                contraction,
-                wob_guess,
-                wob,
-                wob_raw,
-                tob,
-                top_torque,
-            ),
+        outcome = StepOutcome(
+            theta,
+            new_speed,
+            wob0,
+            mode,
+            w_guess,
+            contraction,
+            wob_guess,
+            wob,
+            wob_raw,
+            tob,
+            top_torque,
             iters,
             unmeasured,
         )
+        commit_step(
+            state, counters, qk, coef, dt, vel_history, new_touching, new_drive, bit_rows, outcome
+        )
         if counters[STEPS] % REPROJECT_STEPS == 0:
-            fields[:] = nodal_fields(q, v, a, fam)
+            fields[:] = nodal_fields(q, v, a, modes)
         else:
-            nodal_rows_into(qk.reshape(1, -1), fam, nd_k, work)
+            nodal_rows_into(qk.reshape(1, -1), modes, nd_k, rows_work)
             newmark_commit(nd_q, nd_v, nd_a, nd_k[0], nd_vh, coef, dt)
     return n_steps
 

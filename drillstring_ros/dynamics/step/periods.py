@@ -1,13 +1,16 @@
 """Control periods of the integrator in one compiled call, each recorded (``run_periods``).
 
-A record row holds the state vector (``dynamics.state``) and the columns below: what a sample
-(``solver.record_sample``) needs of the end of a period, and the periods that carry a lateral
+A record row holds the state slots (``state``) and the columns below: what a sample
+(``reports.record_sample``) needs of the end of a period, and the periods that carry a lateral
 profile have it computed there too (``lateral_profile``, as ``Simulator.sample`` does), so that a
 run ahead of its consumer (``Simulator.periods``) returns from compiled code only once per call.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
+import numpy as np
 from numba import njit
 
 from drillstring_ros.dynamics.forces.projection import rows_product_into
@@ -24,6 +27,16 @@ RECORD_ITERATIONS = N_STATE + 3  # fixed-point iterations of the period's last s
 N_RECORD = N_STATE + 4
 
 
+class PeriodRecords(NamedTuple):
+    """Where ``run_periods`` records n periods."""
+
+    record: np.ndarray  # (n, N_RECORD) the record row of the end of each period
+    touched: np.ndarray  # (n, n_nodes) bool, the contact flags then
+    lateral: np.ndarray  # (n,) bool, the periods that carry a lateral profile
+    profiles: np.ndarray  # (n, 1, 2 n_nodes) their lateral profiles (lateral_profile)
+    profile_rows: np.ndarray  # (n_modes, 2 n_nodes) the nodal v and w rows, transposed
+
+
 @njit(cache=True)
 def bit_velocity(bit_modes, v):
     """(axial m/s, rotation rad/s) bit velocity of generalized velocity v."""
@@ -35,13 +48,14 @@ def bit_velocity(bit_modes, v):
 
 
 @njit(cache=True)
-def record_state(row, state, counters, bit_modes, v, drive):
-    """Write the record of the current state into ``row`` (``N_RECORD`` values): the state
-    slots, the bit velocity of ``v``, the published top torque (the drive's when it has a state)
-    and the last step's iterations."""
-    row[:N_STATE] = state
-    row[RECORD_ROP], row[RECORD_BIT_SPEED] = bit_velocity(bit_modes, v)
-    row[RECORD_TOP_TORQUE] = drive[TORQUE] if drive.size > 0 else state[TOP_TORQUE]
+def record_state(row, state, counters, bit_modes):
+    """Write the record of the ``records.StepState`` ``state`` into ``row`` (``N_RECORD``
+    values): the state slots, the bit velocity, the published top torque (the drive's when it
+    has a state) and the last step's iterations (of ``counters``)."""
+    slots, drive = state.slots, state.drive
+    row[:N_STATE] = slots
+    row[RECORD_ROP], row[RECORD_BIT_SPEED] = bit_velocity(bit_modes, state.v)
+    row[RECORD_TOP_TORQUE] = drive[TORQUE] if drive.size > 0 else slots[TOP_TORQUE]
     row[RECORD_ITERATIONS] = counters[LAST_ITERATIONS]
 
 
@@ -53,23 +67,18 @@ def lateral_profile(q, profile_rows, out):
 
 
 @njit(cache=True, nogil=True)
-def run_periods(
-    n_periods, period_steps, record, touched, touching, record_args, step_args, lateral, profiles
-):
+def run_periods(n_periods, period_steps, dt, model, law, germ, state, counters, work, out):
     """Advance up to ``n_periods`` control periods of ``period_steps`` steps (``run_steps``
-    with ``step_args``, its arguments after n_steps), recording the end of period p in
-    ``record[p]`` (``record_state`` with ``record_args``, its arguments after the row:
-    ``N_RECORD`` columns), the contact flags ``touching`` in ``touched[p]`` and, when
-    ``lateral[p]``, the lateral profile in ``profiles[0][p]`` (``lateral_profile`` of q with the
-    profile rows: ``profiles`` = (out (n_periods, 1, 2 n_nodes), q, profile rows)). Returns
-    (periods recorded, steps taken in the next period before a step that did not converge)."""
-    out, q, profile_rows = profiles
+    with the same arguments), recording the end of period p in the ``PeriodRecords`` ``out``:
+    ``out.record[p]`` (``record_state``), the contact flags in ``out.touched[p]`` and, when
+    ``out.lateral[p]``, the lateral profile in ``out.profiles[p]``. Returns (periods recorded,
+    steps taken in the next period before a step that did not converge)."""
     for p in range(n_periods):
-        done = run_steps(period_steps, *step_args)
+        done = run_steps(period_steps, dt, model, law, germ, state, counters, work)
         if done < period_steps:
             return p, done
-        record_state(record[p], *record_args)
-        touched[p] = touching
-        if lateral[p]:
-            lateral_profile(q, profile_rows, out[p])
+        record_state(out.record[p], state, counters, model.bit_modes)
+        out.touched[p] = state.touching
+        if out.lateral[p]:
+            lateral_profile(state.q, out.profile_rows, out.profiles[p])
     return n_periods, 0

@@ -9,7 +9,6 @@ import numpy as np
 from numba import njit
 
 from drillstring_ros.dynamics.bit.law import DRILLING, OFF_BOTTOM, STALLED, bit_on_rock
-from drillstring_ros.dynamics.forces.projection import scratch
 from drillstring_ros.dynamics.rig.top_drive import drive_step
 from drillstring_ros.dynamics.step.state import (
     BIT_CONTACT,
@@ -43,24 +42,25 @@ REPROJECT_STEPS = 8  # steps between fresh projections of the nodal fields (inte
 
 
 @njit(cache=True)
-def _bit_forces(
+def bit_forces(
     free_speed,
     free_disp,
-    Wb,
+    compliance,
     a1,
     mode,
     hole,
     wob0,
-    law_p,
-    law_g,
+    law,
+    germ,
     w_guess,
     wob_guess,
     wob_prev,
 ):
     """Bit forces (F_u, F_theta) for the bit velocities without bit forces ``free_speed``
     (rop m/s, w rad/s) and displacements ``free_disp`` (u m, theta rad), from the contact
-    ``mode`` of the last step (bitrock.OFF_BOTTOM, DRILLING, STALLED); handles lift-off and
-    landing.
+    ``mode`` of the last step (bitrock.OFF_BOTTOM, DRILLING, STALLED), ``compliance`` the bit
+    velocity compliance W (2, 2), ``law`` and ``germ`` the ``LawParams`` and ``GermEntries``;
+    handles lift-off and landing.
 
     Off bottom the bit flies free (only the static compensation WOB0 acts) until its
     displacement at the end of the step reaches the hole bottom again. Stalled, the reaction
@@ -69,19 +69,19 @@ def _bit_forces(
     and the last step's raw reaction ``wob_prev`` (N). Returns
     (ok, F_u, F_theta, WOB, TOB, mode, w_guess, wob_guess, raw WOB).
     """
-    flying_speed = free_speed[ROTATION] + Wb[ROTATION, AXIAL] * wob0
+    flying_speed = free_speed[ROTATION] + compliance[ROTATION, AXIAL] * wob0
     if mode == OFF_BOTTOM:
-        u_next = free_disp[AXIAL] + Wb[AXIAL, AXIAL] * wob0 / a1
+        u_next = free_disp[AXIAL] + compliance[AXIAL, AXIAL] * wob0 / a1
         if u_next < hole:
             return True, wob0, 0.0, 0.0, 0.0, OFF_BOTTOM, flying_speed, wob_guess, 0.0
         mode = DRILLING
     ok, mode, w, wob, tob, wob_m = bit_on_rock(
         free_speed[AXIAL],
         free_speed[ROTATION],
-        Wb,
+        compliance,
         wob0,
-        law_p,
-        law_g,
+        law,
+        germ,
         mode,
         w_guess,
         wob_guess,
@@ -97,18 +97,20 @@ def _bit_forces(
 
 
 @njit(cache=True)
-def begin_step(state, drive, new_drive, drive_params, max_accel, wob_rate, dt):
-    """Top speed (rad/s), static WOB (N) and top angle (rad) at the end of the next step;
-    ``new_drive`` receives the PI drive's state after it (``drive`` empty: kinematic drive)."""
+def begin_step(state, drive, new_drive, rig, dt):
+    """Top speed (rad/s), static WOB (N) and top angle (rad) at the end of the next step from
+    the state slots ``state`` and the ``records.RigLimits`` ``rig``; ``new_drive`` receives the
+    PI drive's state after it (``drive`` empty: kinematic drive)."""
     speed = state[TOP_SPEED]
     if drive.size > 0:
         new_drive[:] = drive
-        new_speed = drive_step(new_drive, drive_params, state[SETPOINT], state[TOP_TORQUE], dt)
+        setpoint, torque = state[SETPOINT], state[TOP_TORQUE]
+        new_speed = drive_step(new_drive, rig.drive_params, setpoint, torque, dt)
     else:
-        amax = max_accel * dt
+        amax = rig.max_top_accel * dt
         new_speed = speed + min(max(state[SETPOINT] - speed, -amax), amax)
     static_wob = state[STATIC_WOB]
-    ramp = wob_rate * dt
+    ramp = rig.wob_rate * dt
     wob0 = static_wob + min(max(state[WOB_SETPOINT] - static_wob, -ramp), ramp)
     theta = state[TOP_ANGLE] + 0.5 * dt * (speed + new_speed)
     return new_speed, wob0, theta
@@ -139,7 +141,7 @@ def step_history(q, v, a, coef, dt, bit_rows, terms, qk, bit_terms):
     history a0 q + v / (beta dt) + (1/(2 beta) - 1) a and the damping history a1 q - velocity
     history, ``qk`` the predicted displacement, ``bit_terms`` (2, 2) the bit rows of the velocity
     history and of q (all overwritten; as ``newmark_predictor``)."""
-    a0, a1, beta, gamma, _ = coef
+    a0, a1, beta, gamma = coef.a0, coef.a1, coef.beta, coef.gamma
     h0 = h1 = b0 = b1 = 0.0
     for i in range(q.size):
         vh = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
@@ -169,7 +171,7 @@ def top_multiplier(theta, top_stiffness, rhs, bit_modes, force_u, torque, r_top)
 def newmark_predictor(q, v, a, coef, dt, qk, vel_history):
     """qk, vel_history (overwritten): the predicted displacement q + dt v + dt^2/2 a and the
     velocity history (1 - gamma/beta) v + dt (1 - gamma/(2 beta)) a of a step from q, v, a."""
-    _, _, beta, gamma, _ = coef
+    beta, gamma = coef.beta, coef.gamma
     for i in range(q.size):
         vel_history[i] = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
         qk[i] = q[i] + dt * v[i] + 0.5 * dt * dt * a[i]
@@ -179,7 +181,7 @@ def newmark_predictor(q, v, a, coef, dt, qk, vel_history):
 def newmark_rates(qk, q, v, a, vel_history, coef, dt, vk, ak):
     """vk, ak (overwritten): the Newmark velocity and acceleration at displacement qk of the
     step from q, v, a (``vel_history`` of ``newmark_predictor``)."""
-    a0, a1, beta, _, _ = coef
+    a0, a1, beta = coef.a0, coef.a1, coef.beta
     for i in range(q.size):
         dq = qk[i] - q[i]
         vk[i] = a1 * dq + vel_history[i]
@@ -190,7 +192,7 @@ def newmark_rates(qk, q, v, a, vel_history, coef, dt, vk, ak):
 def newmark_commit(q, v, a, qk, vel_history, coef, dt):
     """q, v, a (in place) advanced to the step's displacement qk, with its Newmark velocity and
     acceleration (those of ``newmark_rates``)."""
-    a0, a1, beta, _, _ = coef
+    a0, a1, beta = coef.a0, coef.a1, coef.beta
     for i in range(q.size):
         dq = qk[i] - q[i]
         ak = a0 * (dq - dt * v[i]) - (0.5 / beta - 1.0) * a[i]
@@ -201,84 +203,43 @@ def newmark_commit(q, v, a, qk, vel_history, coef, dt):
 
 @njit(cache=True)
 def commit_step(
-    q,
-    v,
-    a,
-    qk,
-    coef,
-    dt,
-    vel_history,
-    touching,
-    new_touching,
-    state,
-    counters,
-    drive,
-    new_drive,
-    bit_rows,
-    values,
-    iters,
-    unmeasured,
+    state, counters, iterate, coef, dt, vel_history, new_touching, new_drive, bit_rows, outcome
 ):
-    """Apply a converged step in place: the coordinates from its displacement ``qk``, the
-    contact flags, the drive and the state slots from ``values`` = (theta, top speed, static
-    WOB, bit mode, bit speed guess, contraction, mean WOB guess, WOB, raw WOB, TOB,
-    top multiplier), and the counters."""
-    theta, new_speed, wob0, mode, w_guess, contraction, wob_guess, wob, wob_raw, tob, mult = values
-    newmark_commit(q, v, a, qk, vel_history, coef, dt)
+    """Apply a converged step in place to the ``records.StepState`` ``state``: the coordinates
+    from its displacement ``iterate``, the contact flags, the drive and the state slots from
+    the ``records.StepOutcome`` ``outcome``, and the ``counters``."""
+    q, slots = state.q, state.slots
+    newmark_commit(q, state.v, state.a, iterate, vel_history, coef, dt)
     bit_u = 0.0
     for i in range(q.size):
         bit_u += bit_rows[AXIAL, i] * q[i]
-    touching[:] = new_touching
-    state[TIME] += dt
-    state[TOP_ANGLE] = theta
-    state[TOP_SPEED] = new_speed
-    drive[:] = new_drive
-    state[STATIC_WOB] = wob0
-    state[BIT_CONTACT] = mode
+    state.touching[:] = new_touching
+    slots[TIME] += dt
+    slots[TOP_ANGLE] = outcome.top_angle
+    slots[TOP_SPEED] = outcome.top_speed
+    state.drive[:] = new_drive
+    slots[STATIC_WOB] = outcome.static_wob
+    mode = outcome.bit_contact
+    slots[BIT_CONTACT] = mode
     if mode != OFF_BOTTOM:
-        state[HOLE] = max(state[HOLE], bit_u)
-    state[BIT_SPEED_GUESS] = w_guess
-    state[CONTRACTION] = contraction
-    state[MEAN_WOB_GUESS] = wob_guess
-    state[WOB] = wob
-    state[LAST_RAW_WOB] = wob_raw
-    state[TOB] = tob
+        slots[HOLE] = max(slots[HOLE], bit_u)
+    slots[BIT_SPEED_GUESS] = outcome.bit_speed_guess
+    slots[CONTRACTION] = outcome.contraction
+    slots[MEAN_WOB_GUESS] = outcome.mean_wob_guess
+    slots[WOB] = outcome.wob
+    slots[LAST_RAW_WOB] = outcome.raw_wob
+    slots[TOB] = outcome.tob
     # The trapezoidal rule leaves a period-2 oscillation in the multiplier of an imposed
     # rotation (index-3 constraint); the mean of consecutive multipliers is the torque.
-    state[TOP_TORQUE] = 0.5 * (state[LAST_MULTIPLIER] + mult)
-    state[LAST_MULTIPLIER] = mult
+    mult = outcome.top_multiplier
+    slots[TOP_TORQUE] = 0.5 * (slots[LAST_MULTIPLIER] + mult)
+    slots[LAST_MULTIPLIER] = mult
+    iters = outcome.iterations
     counters[LAST_ITERATIONS] = iters
     counters[ITERATIONS] += iters
     counters[MAX_ITERATIONS] = max(counters[MAX_ITERATIONS], iters)
     counters[STEPS] += 1
-    counters[UNMEASURED_STEPS] = unmeasured
-
-
-def step_workspace(bit_modes: np.ndarray, fam: tuple) -> tuple:
-    """The arrays ``run_steps`` fills at every step, allocated once per simulator (none is read
-    before it is written in a step): the bit modes as rows (2, n), then for ``bit_modes`` (n, 2)
-    and the ``forces.ModalFamilies`` ``fam`` the contact flags of the iterate, the bit forces,
-    the right-hand side, the iterate (n each), the history terms (3, n: ``step_history``), the
-    mass and damping histories' products, the nonlinear forces and the constrained solution
-    (1, n each), the bit rows of the history terms (2, 2: ``step_history``), the bit's free
-    displacements and free velocity (2 each), the nodal fields of the iterate (displacement,
-    velocity, acceleration) and of the velocity history (6 n_nodes each), and the
-    ``projection.scratch`` of one row."""
-    nq = bit_modes.shape[0]
-    n_nodes = fam[4].shape[0]
-    return (
-        np.ascontiguousarray(bit_modes.T),
-        np.zeros(n_nodes, dtype=np.bool_),
-        np.zeros(2),
-        *(np.zeros(nq) for _ in range(2)),
-        np.zeros((3, nq)),
-        *(np.zeros((1, nq)) for _ in range(4)),
-        np.zeros((2, 2)),
-        *(np.zeros(2) for _ in range(2)),
-        *(np.zeros((1, 6 * n_nodes)) for _ in range(3)),
-        np.zeros(6 * n_nodes),
-        scratch(1, fam[2].size, n_nodes),
-    )
+    counters[UNMEASURED_STEPS] = outcome.unmeasured
 
 
 @njit(cache=True)

@@ -32,7 +32,7 @@ def singles(config):
 
 def new_batch(config, rows: int) -> Batch:
     first = Simulator(config)
-    batch = Batch([first] + [Simulator(config, basis=first.basis) for _ in range(rows - 1)])
+    batch = Batch([first] + [Simulator(config, reduced=first.reduced) for _ in range(rows - 1)])
     batch.reset([(SEED, i, 0.1) for i in range(rows)])
     return batch
 
@@ -43,8 +43,8 @@ def same_as_singles(batch: Batch, singles: list[Simulator]) -> None:
         row = batch.sims[r]
         assert row.time == sim.time
         assert np.array_equal(row.germ, sim.germ)
-        for name in ('_q', '_v', '_a', '_fields', '_st', '_touching'):
-            assert np.array_equal(getattr(row, name), getattr(sim, name)), (r, name)
+        for name in ('q', 'v', 'a', 'fields', 'slots', 'touching'):
+            assert np.array_equal(getattr(row.state, name), getattr(sim.state, name)), (r, name)
         assert row.stats.steps == sim.stats.steps == STEPS
 
 
@@ -64,7 +64,8 @@ def test_unpaired_planes_are_their_single_runs_bit_for_bit(config):
         sim = Simulator(odd, seed=SEED, realization=i)
         sim._run(STEPS, sim.dt, 0)
         singles.append(sim)
-    assert singles[0]._Cr_b[3].size and singles[0]._Cr_b[5].size  # not paired
+    damping = singles[0].step_model(singles[0].dt).operators.damping
+    assert damping.lateral_z.size and damping.lateral_z_t.size  # not paired
     batch = new_batch(odd, 5)
     batch.advance(STEPS)
     same_as_singles(batch, singles)
@@ -73,14 +74,14 @@ def test_unpaired_planes_are_their_single_runs_bit_for_bit(config):
 def test_a_failed_row_leaves_the_others_running(config, singles):
     batch = new_batch(config, 3)
     batch.advance(STEPS // 2)
-    batch.rows['_q'][1, :] = np.nan  # a state no step can recover from
+    batch.rows.q[1, :] = np.nan  # a state no step can recover from
     batch.advance(STEPS - STEPS // 2)
     assert batch.failed.tolist() == [False, True, False]
     assert batch.errors[1].startswith('SolverError') and batch.errors[0] is None
     assert batch.failed_at[1] == pytest.approx(STEPS // 2 * config.integrator.dt)
     for r in (0, 2):
         assert batch.sims[r].time == singles[r].time
-        assert np.array_equal(batch.sims[r]._q, singles[r]._q), r
+        assert np.array_equal(batch.sims[r].state.q, singles[r].state.q), r
     signals = batch.signals(10)
     assert all(len(v) == 3 for v in signals.values())
 
@@ -110,7 +111,7 @@ def test_a_record_is_the_samples_of_advance_bit_for_bit(config):
 def test_a_record_goes_on_past_a_failed_row(config):
     batch = new_batch(config, 3)
     batch.advance(STEPS // 2)
-    batch.rows['_q'][1, :] = np.nan  # fails in the first period recorded
+    batch.rows.q[1, :] = np.nan  # fails in the first period recorded
     record = batch.record(SAMPLES, SAMPLE_STEPS, NODE)
     want = new_batch(config, 3)
     want.advance(STEPS // 2)

@@ -21,7 +21,7 @@ from drillstring_ros.dynamics.bit.law import (
     solve_stalled,
     steady_state,
 )
-from drillstring_ros.dynamics.step.stages import _bit_forces
+from drillstring_ros.dynamics.step.stages import bit_forces
 
 CFG = ds.load_config()
 LAW = BitLaw.from_config(CFG.bit_rock)
@@ -62,18 +62,18 @@ def test_contact_state_machine():
     a1 = 2000.0
     x0 = np.array([2.0e-3, 5.0])
     # Off bottom and above the hole bottom: free flight, no WOB, no TOB.
-    ok, fu, ft, wob, tob, mode, _, _, _ = _bit_forces(
+    ok, fu, ft, wob, tob, mode, _, _, _ = bit_forces(
         x0, np.array([-1e-3, 0.0]), W, a1, OFF_BOTTOM, 0.0, 100e3, P, LAW.germ, 5.0, 1e5, 0.0
     )
     assert ok and mode == OFF_BOTTOM and wob == 0.0 and tob == 0.0
     assert fu == 100e3 and ft == 0.0
     # Off bottom but reaching the hole bottom within the step: lands, the law applies.
-    ok, fu, ft, wob, tob, mode, _, _, _ = _bit_forces(
+    ok, fu, ft, wob, tob, mode, _, _, _ = bit_forces(
         x0, np.array([1e-3, 0.0]), W, a1, OFF_BOTTOM, 0.0, 100e3, P, LAW.germ, 5.0, 1e5, 0.0
     )
     assert ok and mode == DRILLING and wob > 0.0 and tob > 0.0
     # On bottom while the string pulls up hard: the law would be tensile, the bit lifts off.
-    ok, fu, ft, wob, tob, mode, _, _, _ = _bit_forces(
+    ok, fu, ft, wob, tob, mode, _, _, _ = bit_forces(
         np.array([-0.5, 5.0]),
         np.array([0.0, 0.0]),
         W,
@@ -180,7 +180,7 @@ def test_mean_law_stalls_below_its_wob_at_rop_zero_and_drills_above():
         assert ok and mode == DRILLING and wob > wob_zero and forward_rop(wm, w, P) > 0.0
     # A tensile reaction lifts the bit off, from a stall too (mean of the last two reactions):
     # 20 kN now after -1000 kN at the last step.
-    ok, _, _, wob, _, mode, _, _, _ = _bit_forces(
+    ok, _, _, wob, _, mode, _, _, _ = bit_forces(
         np.array([x0u, w0]),
         np.zeros(2),
         W,

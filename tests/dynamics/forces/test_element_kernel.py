@@ -10,6 +10,7 @@ import pytest
 import drillstring_ros as ds
 from drillstring_ros.config import replace
 from drillstring_ros.dynamics.forces.element import nodal_forces
+from drillstring_ros.dynamics.forces.nonlinear import NodalForces
 
 
 def reference(forces, ua, ut, uy, uz) -> tuple[np.ndarray, ...]:
@@ -66,11 +67,11 @@ def kernel(forces, ua, ut, uy, uz) -> tuple[np.ndarray, ...]:
     """fa, ft, fy, fz of nodal_forces (the finite-strain and gyroscopic terms, no contact), its
     fields laid out as projection.nodal_rows does (u, θx, (v, θz), (w, θy))."""
     flags = np.array([True, True, False])
-    out = tuple(np.zeros_like(w) for w in forces.work)
+    out = NodalForces(*(np.zeros_like(w) for w in forces.work))
+    tables = forces.tables._replace(flags=flags, work=out)
     touching = np.zeros(ua.size, dtype=np.bool_)
-    contact = forces.args()[3]
     d, vel, acc = (np.concatenate([ua * (c == 0), ut[:, c], uy[:, c], uz[:, c]]) for c in range(3))
-    nodal_forces(d, vel, acc, forces.packed, forces.sections, contact, flags, out, touching)
+    nodal_forces(d, vel, acc, tables, touching)
     return out
 
 

@@ -60,8 +60,7 @@ def test_reduced_stiffness_is_the_projection_of_the_model_at_the_new_wob(cfg):
     sim = Simulator(cfg)
     phi = sim.basis.phi
     new = modal_analysis(replace(cfg, operation={'initial_wob': 150e3})).model
-    sim._set_stiffness(150e3)
-    for reduced, full in ((sim._Kr, new.K), (sim._Cr, new.C)):
+    for reduced, full in zip(sim.reduced.matrices(150e3), (new.K, new.C), strict=True):
         exact = phi.T @ full @ phi
         assert np.abs(reduced - exact).max() <= 1e-12 * np.abs(exact).max()
 

@@ -23,20 +23,19 @@ def test_a_run_is_the_same_however_it_is_split_into_calls() -> None:
         left -= len(samples)
     for sim in (steps, periods):
         assert sim.time == one.time
-        for name in ('_q', '_v', '_a', '_fields', '_st'):
-            assert np.array_equal(getattr(sim, name), getattr(one, name)), name
+        for name in ('q', 'v', 'a', 'fields', 'slots'):
+            assert np.array_equal(getattr(sim.state, name), getattr(one.state, name)), name
 
 
 def test_the_kept_fields_are_those_of_the_state() -> None:
     sim = ds.Simulator(ds.load_config())
-    fam = tuple(sim.forces.fam)
     for t in (0.5, 1.5, 3.0):
         sim.step(t)
         while sim.stats.steps % REPROJECT_STEPS != REPROJECT_STEPS - 1:  # the most advanced
             sim.step(sim.time + sim.dt)
-        fresh = nodal_fields(sim._q, sim._v, sim._a, fam)
-        assert np.array_equal(sim._fields[0], fresh[0])  # the displacement: projected
+        fresh = nodal_fields(sim.state.q, sim.state.v, sim.state.a, sim.forces.modes)
+        assert np.array_equal(sim.state.fields[0], fresh[0])  # the displacement: projected
         for k, bound in ((1, 1e-10), (2, 1e-7)):  # velocity, acceleration: by the recursion
             scale = np.abs(fresh[k]).max()
             assert scale > 0.0
-            assert np.abs(sim._fields[k] - fresh[k]).max() <= bound * scale
+            assert np.abs(sim.state.fields[k] - fresh[k]).max() <= bound * scale

@@ -1,0 +1,35 @@
+"""A compiled kernel's specialization for a run's records, called without per-call typing.
+
+numba's dispatcher works out the type of every argument at every call: for the step's records
+(named tuples, about a hundred arrays and numbers in all) that costs about 27 us a call, more
+than a 2.5 ms step of the paper's model and a tenth of a 10 ms control period of the node. A
+run's records keep their types for the run, so ``Specialized`` types them once (numba's
+``typeof`` of each argument, as the dispatcher does), takes the kernel's specialization for
+those types (compiled or loaded from numba's cache, ``Dispatcher.compile``) and calls its
+entry point directly, which only unboxes the arguments (about 10 us).
+"""
+
+from __future__ import annotations
+
+from numba import typeof
+from numba.core.typing.typeof import Purpose
+
+
+class Specialized:
+    """``kernel`` called through its specialization for the types of the arguments of its
+    first call (``retype`` when they may have changed: new records)."""
+
+    def __init__(self, kernel) -> None:
+        self.kernel = kernel
+        self._entry = None
+
+    def retype(self) -> None:
+        """Take the specialization afresh at the next call."""
+        self._entry = None
+
+    def __call__(self, *args):
+        entry = self._entry
+        if entry is None:
+            types = tuple(typeof(a, Purpose.argument) for a in args)
+            entry = self._entry = self.kernel.compile(types)
+        return entry(*args)

@@ -27,6 +27,7 @@ from drillstring_ros.dynamics.forces.projection import (
 )
 from drillstring_ros.dynamics.step.records import StepOutcome, StepState
 from drillstring_ros.dynamics.step.stages import (
+    AXIAL,
     REPROJECT_STEPS,
     ROTATION,
     accepted,
@@ -52,6 +53,12 @@ from drillstring_ros.dynamics.step.state import (
     UNMEASURED_STEPS,
 )
 
+# Columns of a row's fixed-point values within a step: the bit's contact mode, its speed
+# guess (rad/s), mean WOB guess, WOB, raw WOB (N), TOB (N m), the contraction factor and the
+# last change of the iterate.
+FP_MODE, FP_SPEED_GUESS, FP_WOB_GUESS, FP_WOB, FP_TOB, FP_RAW_WOB = range(6)
+FP_CONTRACTION, FP_LAST_CHANGE, N_FP = 6, 7, 8
+
 
 @njit(cache=True, nogil=True)
 def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
@@ -65,9 +72,10 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
     after that step. Returns the number of steps taken by the rows that did not fail.
     """
     ops = model.operators
-    coef = ops.coefficients
-    a1, top_stiffness = coef.a1, coef.top_stiffness
-    c, PB, Wb, r_top = ops.top_response, ops.bit_response, ops.bit_compliance, ops.top_row
+    newmark = ops.coefficients
+    a1, top_stiffness = newmark.a1, newmark.top_stiffness
+    top_response, bit_response = ops.top_response, ops.bit_response
+    compliance, top_row = ops.bit_compliance, ops.top_row
     bit_modes, bit_rows = model.bit_modes, model.bit_rows
     tol, max_iter = model.solver.tolerance, model.solver.max_iterations
     Q, V, A, fields, slots = state.q, state.v, state.a, state.fields, state.slots
@@ -88,13 +96,13 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
     qf = np.empty((R, nq))
     gathered = np.empty((R, nq))
     theta = np.empty(R)
-    begun = np.empty((R, 2))  # top speed, static WOB
+    new_speed = np.empty(R)  # top speed at the end of the step, rad/s
+    static_wob = np.empty(R)  # static WOB at the end of the step, N
     bit_terms = np.empty((R, 2, 2))  # per row: the bit rows of its velocity history and of q
     bit_disp_free = np.empty((R, 2))
     bit_speed_free = np.empty(2)
     bit_force = np.empty((R, 2))
-    # Per row: mode, speed guess, WOB guess, WOB, TOB, raw WOB, contraction, last change.
-    fp = np.empty((R, 8))
+    fp = np.empty((R, N_FP))  # per row: the fixed point's values (FP_MODE ...)
     unmeasured = np.empty(R, dtype=np.int64)
     iters = np.empty(R, dtype=np.int64)
     going = np.empty(R, dtype=np.bool_)
@@ -116,18 +124,18 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
         wk = scratch_rows(work, m)
         for j in range(m):
             r = live[j]
-            begun[j, 0], begun[j, 1], theta[j] = begin_step(
+            new_speed[j], static_wob[j], theta[j] = begin_step(
                 slots[r], drive[r], new_drive[r], model.rig, dt
             )
-            step_history(Q[r], V[r], A[r], coef, dt, bit_rows, terms[j], qk[j], bit_terms[j])
+            step_history(Q[r], V[r], A[r], newmark, dt, bit_rows, terms[j], qk[j], bit_terms[j])
             row = fields[r]  # its q, v, a fields
-            newmark_predictor(row[0], row[1], row[2], coef, dt, nd_k[j], nd_vh[j])
+            newmark_predictor(row[0], row[1], row[2], newmark, dt, nd_k[j], nd_vh[j])
             st = slots[r]
-            fp[j, 0] = st[BIT_CONTACT]
-            fp[j, 1] = st[BIT_SPEED_GUESS]
-            fp[j, 2] = st[MEAN_WOB_GUESS]
-            fp[j, 6] = st[CONTRACTION]
-            fp[j, 7] = 0.0
+            fp[j, FP_MODE] = st[BIT_CONTACT]
+            fp[j, FP_SPEED_GUESS] = st[BIT_SPEED_GUESS]
+            fp[j, FP_WOB_GUESS] = st[MEAN_WOB_GUESS]
+            fp[j, FP_CONTRACTION] = st[CONTRACTION]
+            fp[j, FP_LAST_CHANGE] = 0.0
             unmeasured[j] = counters[r, UNMEASURED_STEPS]
             iters[j] = 0
             going[j] = True
@@ -147,7 +155,9 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
                 j = act[i]
                 row = fields[live[j]]
                 dk[i] = nd_k[j]
-                newmark_rates(nd_k[j], row[0], row[1], row[2], nd_vh[j], coef, dt, dvk[i], dak[i])
+                newmark_rates(
+                    nd_k[j], row[0], row[1], row[2], nd_vh[j], newmark, dt, dvk[i], dak[i]
+                )
             wa = scratch_rows(work, na)
             nodal_forces_rows_into(
                 dk[:na], dvk[:na], dak[:na], model.forces, nt[:na], forces[:na], wa
@@ -160,7 +170,7 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
                 th = theta[act[i]]
                 d0 = d1 = 0.0
                 for k in range(nq):
-                    x = qf[i, k] + th * c[k]
+                    x = qf[i, k] + th * top_response[k]
                     qf[i, k] = x
                     d0 += bit_modes[k, 0] * x
                     d1 += bit_modes[k, 1] * x
@@ -175,35 +185,39 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
                 ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = bit_forces(
                     bit_speed_free,
                     bit_disp_free[i],
-                    Wb,
+                    compliance,
                     a1,
                     st[BIT_CONTACT],
                     st[HOLE],
-                    begun[j, 1],
+                    static_wob[j],
                     law,
                     GermEntries(germs[r, 0], germs[r, 1], germs[r, 2]),
-                    fp[j, 1],
-                    fp[j, 2],
+                    fp[j, FP_SPEED_GUESS],
+                    fp[j, FP_WOB_GUESS],
                     st[LAST_RAW_WOB],
                 )
                 iters[j] = it + 1
                 going[j] = ok
                 solved[i] = ok
                 if ok:
-                    fp[j, 0], fp[j, 1], fp[j, 2] = now_mode, w_next, wob_next
-                    fp[j, 3], fp[j, 4], fp[j, 5] = wob, tob, wob_raw
-                    bit_force[j, 0] = force_u
+                    fp[j, FP_MODE], fp[j, FP_SPEED_GUESS], fp[j, FP_WOB_GUESS] = (
+                        now_mode,
+                        w_next,
+                        wob_next,
+                    )
+                    fp[j, FP_WOB], fp[j, FP_TOB], fp[j, FP_RAW_WOB] = wob, tob, wob_raw
+                    bit_force[j, AXIAL] = force_u
                     bit_force[j, ROTATION] = torque
             for i in range(na):
                 if not solved[i]:
                     continue
                 j = act[i]
                 r = live[j]
-                f_u, f_t = bit_force[j, 0], bit_force[j, ROTATION]
+                f_u, f_t = bit_force[j, AXIAL], bit_force[j, ROTATION]
                 change = 0.0
                 scale = 0.0
                 for k in range(nq):
-                    x = qf[i, k] + PB[k, 0] * f_u + PB[k, ROTATION] * f_t
+                    x = qf[i, k] + bit_response[k, AXIAL] * f_u + bit_response[k, ROTATION] * f_t
                     change += (x - qk[j, k]) ** 2
                     scale += (x - Q[r, k]) ** 2
                     qk[j, k] = x
@@ -211,20 +225,20 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
                 scale = np.sqrt(scale) + 1e-300
                 rhs[j] = forces[i]
                 new_touching[r] = nt[i]
-                converged, fp[j, 6], unmeasured[j] = accepted(
+                converged, fp[j, FP_CONTRACTION], unmeasured[j] = accepted(
                     it,
                     change,
                     scale,
-                    fp[j, 7],
-                    fp[j, 6],
+                    fp[j, FP_LAST_CHANGE],
+                    fp[j, FP_CONTRACTION],
                     unmeasured[j],
                     tol,
-                    fp[j, 0] == slots[r, BIT_CONTACT] and same_flags(nt[i], touching[r]),
+                    fp[j, FP_MODE] == slots[r, BIT_CONTACT] and same_flags(nt[i], touching[r]),
                 )
                 if converged:
                     going[j] = False
                     done[j] = True
-                fp[j, 7] = change
+                fp[j, FP_LAST_CHANGE] = change
             again = np.flatnonzero(going[:m])  # the next iteration's nodal fields
             if again.size:
                 project_rows(qk, again, modes, gathered, shifted, work)
@@ -237,19 +251,19 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
                 failed[r] = True
                 stop = True
                 continue
-            f_u, f_t = bit_force[j, 0], bit_force[j, ROTATION]
-            mult = top_multiplier(theta[j], top_stiffness, rhs[j], bit_modes, f_u, f_t, r_top)
+            f_u, f_t = bit_force[j, AXIAL], bit_force[j, ROTATION]
+            mult = top_multiplier(theta[j], top_stiffness, rhs[j], bit_modes, f_u, f_t, top_row)
             outcome = StepOutcome(
                 theta[j],
-                begun[j, 0],
-                begun[j, 1],
-                fp[j, 0],
-                fp[j, 1],
-                fp[j, 6],
-                fp[j, 2],
-                fp[j, 3],
-                fp[j, 5],
-                fp[j, 4],
+                new_speed[j],
+                static_wob[j],
+                fp[j, FP_MODE],
+                fp[j, FP_SPEED_GUESS],
+                fp[j, FP_CONTRACTION],
+                fp[j, FP_WOB_GUESS],
+                fp[j, FP_WOB],
+                fp[j, FP_RAW_WOB],
+                fp[j, FP_TOB],
                 mult,
                 iters[j],
                 unmeasured[j],
@@ -260,7 +274,7 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
                 row,
                 counters[r],
                 qk[j],
-                coef,
+                newmark,
                 dt,
                 vel_history,
                 new_touching[r],
@@ -282,7 +296,7 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
         for i in range(moved.size):
             j = moved[i]
             row = fields[live[j]]
-            newmark_commit(row[0], row[1], row[2], shifted[i], nd_vh[j], coef, dt)
+            newmark_commit(row[0], row[1], row[2], shifted[i], nd_vh[j], newmark, dt)
         rows = live[fresh]
         if rows.size:
             projected = nodal_rows(np.vstack((Q[rows], V[rows], A[rows])), modes)

@@ -152,15 +152,15 @@ def _full_rows(block_t, ix, x, out, work):
 
 
 @njit(cache=True)
-def block_rows_into(blocks, modes, x, out, work):
+def block_rows_into(matrix, modes, x, out, work):
     """out (R, n) = each row of x (R, n) times a block-diagonal matrix held as ``paired_blocks``
     (``modes`` the ``forces.ModalFamilies``: the coordinates of each family, ``work`` the
     ``scratch`` of R rows)."""
     rows = x.shape[0]
-    _small_rows(blocks.axial, modes.axial, x, out)
-    _small_rows(blocks.torsional, modes.torsional, x, out)
+    _small_rows(matrix.axial, modes.axial, x, out)
+    _small_rows(matrix.torsional, modes.torsional, x, out)
     iy, iz = modes.lateral_y, modes.lateral_z
-    by, bz = blocks.lateral_y, blocks.lateral_z
+    by, bz = matrix.lateral_y, matrix.lateral_z
     if iy.size == 0:
         return
     if by.shape[0] != iy.size:
@@ -175,18 +175,18 @@ def block_rows_into(blocks, modes, x, out, work):
                 stacked[2 * r, k] = x[r, iy[k]]
             for k in range(nz):
                 stacked[2 * r + 1, k] = x[r, iz[k]]
-        rows_product_into(stacked, blocks.lateral_y_t, prod)
+        rows_product_into(stacked, matrix.lateral_y_t, prod)
         for r in range(rows):
             for k in range(ny):
                 out[r, iy[k]] = prod[2 * r, k]
             for k in range(nz):
                 out[r, iz[k]] = prod[2 * r + 1, k]
         return
-    _full_rows(blocks.lateral_y_t, iy, x, out, work)
+    _full_rows(matrix.lateral_y_t, iy, x, out, work)
     if bz.shape[0] != iz.size:
         _scaled_rows(bz, iz, x, out)
     elif iz.size:
-        _full_rows(blocks.lateral_z_t, iz, x, out, work)
+        _full_rows(matrix.lateral_z_t, iz, x, out, work)
 
 
 @njit(cache=True, fastmath=CONTRACT)

@@ -139,8 +139,8 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
     compensation force at the bit) approaches the WOB setpoint at ``model.rig.wob_rate`` N/s.
     """
     ops = model.operators
-    coef = ops.coefficients
-    a1 = coef.a1
+    newmark = ops.coefficients
+    a1 = newmark.a1
     modes = model.forces.modes
     bit_rows = model.bit_rows
     tol, max_iter = model.solver.tolerance, model.solver.max_iterations
@@ -153,7 +153,7 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
     bit_disp_free, bit_speed_free = work.bit_disp_free, work.bit_speed_free
     nd_k, nd_vk, nd_ak = work.nodal_iterate, work.nodal_velocity, work.nodal_acceleration
     nd_vh, rows_work = work.nodal_velocity_history, work.rows
-    c, PB, Wb = ops.top_response, ops.bit_response, ops.bit_compliance
+    top_response, bit_response = ops.top_response, ops.bit_response
     touching_rows = new_touching.reshape(1, -1)
     new_drive = drive.copy()
     nq = q.size
@@ -162,12 +162,12 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
     bit_vel_history, bit_disp_start = bit_terms[0], bit_terms[1]
     for n in range(n_steps):
         new_speed, wob0, theta = begin_step(slots, drive, new_drive, model.rig, dt)
-        step_history(q, v, a, coef, dt, bit_rows, terms, qk, bit_terms)
+        step_history(q, v, a, newmark, dt, bit_rows, terms, qk, bit_terms)
         block_rows_into(ops.mass, modes, terms[1:2], history, rows_work)
         block_rows_into(ops.damping, modes, terms[2:3], damping, rows_work)
         for i in range(nq):
             history[0, i] += damping[0, i]
-        newmark_predictor(nd_q, nd_v, nd_a, coef, dt, nd_k[0], nd_vh)
+        newmark_predictor(nd_q, nd_v, nd_a, newmark, dt, nd_k[0], nd_vh)
         mode = slots[BIT_CONTACT]
         w_guess = slots[BIT_SPEED_GUESS]
         wob_guess = slots[MEAN_WOB_GUESS]
@@ -181,7 +181,7 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
         unmeasured = counters[UNMEASURED_STEPS]
         for it in range(max_iter):
             iters = it + 1
-            newmark_rates(nd_k[0], nd_q, nd_v, nd_a, nd_vh, coef, dt, nd_vk[0], nd_ak[0])
+            newmark_rates(nd_k[0], nd_q, nd_v, nd_a, nd_vh, newmark, dt, nd_vk[0], nd_ak[0])
             nodal_forces_rows_into(
                 nd_k, nd_vk, nd_ak, model.forces, touching_rows, forces, rows_work
             )
@@ -190,7 +190,7 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
             block_rows_into(ops.solution, modes, rhs.reshape(1, -1), q_free, rows_work)
             d0 = d1 = 0.0
             for i in range(nq):
-                x = q_free[0, i] + c[i] * theta
+                x = q_free[0, i] + top_response[i] * theta
                 q_free[0, i] = x
                 d0 += bit_rows[0, i] * x
                 d1 += bit_rows[1, i] * x
@@ -202,7 +202,7 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
             ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = bit_forces(
                 bit_speed_free,
                 bit_disp_free,
-                Wb,
+                ops.bit_compliance,
                 a1,
                 slots[BIT_CONTACT],
                 slots[HOLE],
@@ -222,7 +222,11 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
             bit_force[ROTATION] = torque
             change = scale = 0.0
             for i in range(nq):
-                x = q_free[0, i] + PB[i, AXIAL] * force_u + PB[i, ROTATION] * torque
+                x = (
+                    q_free[0, i]
+                    + bit_response[i, AXIAL] * force_u
+                    + bit_response[i, ROTATION] * torque
+                )
                 change += (x - qk[i]) ** 2
                 scale += (x - q[i]) ** 2
                 qk[i] = x
@@ -246,7 +250,7 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
             return n
         top_torque = top_multiplier(
             theta,
-            coef.top_stiffness,
+            newmark.top_stiffness,
             rhs,
             model.bit_modes,
             bit_force[AXIAL],
@@ -269,13 +273,22 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
             unmeasured,
         )
         commit_step(
-            state, counters, qk, coef, dt, vel_history, new_touching, new_drive, bit_rows, outcome
+            state,
+            counters,
+            qk,
+            newmark,
+            dt,
+            vel_history,
+            new_touching,
+            new_drive,
+            bit_rows,
+            outcome,
         )
         if counters[STEPS] % REPROJECT_STEPS == 0:
             fields[:] = nodal_fields(q, v, a, modes)
         else:
             nodal_rows_into(qk.reshape(1, -1), modes, nd_k, rows_work)
-            newmark_commit(nd_q, nd_v, nd_a, nd_k[0], nd_vh, coef, dt)
+            newmark_commit(nd_q, nd_v, nd_a, nd_k[0], nd_vh, newmark, dt)
     return n_steps
 
 

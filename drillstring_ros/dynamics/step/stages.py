@@ -136,12 +136,12 @@ def accepted(it, change, scale, last_change, contraction, unmeasured, tol, same_
 
 
 @njit(cache=True)
-def step_history(q, v, a, coef, dt, bit_rows, terms, qk, bit_terms):
+def step_history(q, v, a, newmark, dt, bit_rows, terms, qk, bit_terms):
     """One pass over q, v, a (n,) of a step: ``terms`` (3, n) the velocity history, the mass
     history a0 q + v / (beta dt) + (1/(2 beta) - 1) a and the damping history a1 q - velocity
     history, ``qk`` the predicted displacement, ``bit_terms`` (2, 2) the bit rows of the velocity
     history and of q (all overwritten; as ``newmark_predictor``)."""
-    a0, a1, beta, gamma = coef.a0, coef.a1, coef.beta, coef.gamma
+    a0, a1, beta, gamma = newmark.a0, newmark.a1, newmark.beta, newmark.gamma
     h0 = h1 = b0 = b1 = 0.0
     for i in range(q.size):
         vh = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
@@ -157,31 +157,31 @@ def step_history(q, v, a, coef, dt, bit_rows, terms, qk, bit_terms):
 
 
 @njit(cache=True)
-def top_multiplier(theta, top_stiffness, rhs, bit_modes, force_u, torque, r_top):
-    """The top-torque multiplier (N m) of a converged step: theta top_stiffness - r_top . (rhs
+def top_multiplier(theta, top_stiffness, rhs, bit_modes, force_u, torque, top_row):
+    """The top-torque multiplier (N m) of a converged step: theta top_stiffness - top_row . (rhs
     + B (force_u, torque)), ``rhs`` the step's right-hand side without the bit forces."""
     mult = theta * top_stiffness
     for i in range(rhs.size):
         x = rhs[i] + bit_modes[i, AXIAL] * force_u
-        mult -= r_top[i] * (x + bit_modes[i, ROTATION] * torque)
+        mult -= top_row[i] * (x + bit_modes[i, ROTATION] * torque)
     return mult
 
 
 @njit(cache=True)
-def newmark_predictor(q, v, a, coef, dt, qk, vel_history):
+def newmark_predictor(q, v, a, newmark, dt, qk, vel_history):
     """qk, vel_history (overwritten): the predicted displacement q + dt v + dt^2/2 a and the
     velocity history (1 - gamma/beta) v + dt (1 - gamma/(2 beta)) a of a step from q, v, a."""
-    beta, gamma = coef.beta, coef.gamma
+    beta, gamma = newmark.beta, newmark.gamma
     for i in range(q.size):
         vel_history[i] = (1.0 - gamma / beta) * v[i] + dt * (1.0 - gamma / (2.0 * beta)) * a[i]
         qk[i] = q[i] + dt * v[i] + 0.5 * dt * dt * a[i]
 
 
 @njit(cache=True)
-def newmark_rates(qk, q, v, a, vel_history, coef, dt, vk, ak):
+def newmark_rates(qk, q, v, a, vel_history, newmark, dt, vk, ak):
     """vk, ak (overwritten): the Newmark velocity and acceleration at displacement qk of the
     step from q, v, a (``vel_history`` of ``newmark_predictor``)."""
-    a0, a1, beta = coef.a0, coef.a1, coef.beta
+    a0, a1, beta = newmark.a0, newmark.a1, newmark.beta
     for i in range(q.size):
         dq = qk[i] - q[i]
         vk[i] = a1 * dq + vel_history[i]
@@ -189,10 +189,10 @@ def newmark_rates(qk, q, v, a, vel_history, coef, dt, vk, ak):
 
 
 @njit(cache=True)
-def newmark_commit(q, v, a, qk, vel_history, coef, dt):
+def newmark_commit(q, v, a, qk, vel_history, newmark, dt):
     """q, v, a (in place) advanced to the step's displacement qk, with its Newmark velocity and
     acceleration (those of ``newmark_rates``)."""
-    a0, a1, beta = coef.a0, coef.a1, coef.beta
+    a0, a1, beta = newmark.a0, newmark.a1, newmark.beta
     for i in range(q.size):
         dq = qk[i] - q[i]
         ak = a0 * (dq - dt * v[i]) - (0.5 / beta - 1.0) * a[i]
@@ -203,13 +203,13 @@ def newmark_commit(q, v, a, qk, vel_history, coef, dt):
 
 @njit(cache=True)
 def commit_step(
-    state, counters, iterate, coef, dt, vel_history, new_touching, new_drive, bit_rows, outcome
+    state, counters, iterate, newmark, dt, vel_history, new_touching, new_drive, bit_rows, outcome
 ):
     """Apply a converged step in place to the ``records.StepState`` ``state``: the coordinates
     from its displacement ``iterate``, the contact flags, the drive and the state slots from
     the ``records.StepOutcome`` ``outcome``, and the ``counters``."""
     q, slots = state.q, state.slots
-    newmark_commit(q, state.v, state.a, iterate, vel_history, coef, dt)
+    newmark_commit(q, state.v, state.a, iterate, vel_history, newmark, dt)
     bit_u = 0.0
     for i in range(q.size):
         bit_u += bit_rows[AXIAL, i] * q[i]

@@ -113,7 +113,7 @@ class EnvRows:
         mean_law = law.BitLaw.from_config(config.bit_rock)
         self.rop_scale = law.consistent_rop(mean_law, op.initial_wob, op.top_speed)
         first = Simulator(config)
-        sims = [first] + [Simulator(config, basis=first.basis) for _ in range(rows - 1)]
+        sims = [first] + [Simulator(config, reduced=first.reduced) for _ in range(rows - 1)]
         self.batch = Batch(sims)
         self.rows = rows
         self.max_setpoint = np.array([getattr(op, bound) for _, bound in ACTIONS])
@@ -178,7 +178,7 @@ class EnvRows:
     def _step(self, actions: np.ndarray, idle: np.ndarray) -> dict:
         batch = self.batch
         actions, clipped = self.checked_actions(actions)
-        setpoints = batch.rows['_st'][:, slot.SETPOINT].copy()
+        setpoints = batch.rows.slots[:, slot.SETPOINT].copy()
         setpoints[~idle] = actions[~idle, 0]
         batch.set_setpoints(setpoints)
         was_failed = batch.failed.copy()

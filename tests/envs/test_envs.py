@@ -161,7 +161,7 @@ def test_a_solver_failure_truncates_its_sub_env_and_the_others_run_on():
     alone.reset(seed=2)
     vec.step(np.full((3, 1), 5.0))
     alone.step(np.full((3, 1), 5.0))
-    vec.rows.batch.rows['_q'][1, :] = np.nan  # a state no step can recover from
+    vec.rows.batch.rows.q[1, :] = np.nan  # a state no step can recover from
     obs, _, terminated, truncated, info = vec.step(np.full((3, 1), 5.0))
     want, *_ = alone.step(np.full((3, 1), 5.0))
     assert truncated.tolist() == [False, True, False] and not terminated.any()

@@ -4,7 +4,8 @@ may import, that the page names every module and states these rules, and file si
 A layer imports only from the layers below it: version, stream and config at the bottom, then
 model, analysis, dynamics, studies and recorders, and runtime, ros, commands and the CLI on top.
 Nothing outside ros/ imports rclpy or a ROS message package, and every module of ros/ does; the
-physics core never imports rerun, mcap, matplotlib or dask.
+physics core never imports rerun, mcap, matplotlib or dask. No function takes more
+than 12 parameters (the compiled kernels take named records instead).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[2] / 'drillstring_ros'
 ARCHITECTURE = PACKAGE.parent / 'docs' / 'architecture.md'
 MAX_LINES = 400
+MAX_PARAMETERS = 12  # of a function or method, self and cls included
 ROS_MODULES = {
     'rclpy',
     'rcl_interfaces',
@@ -169,3 +171,24 @@ def test_the_architecture_page_names_every_module_by_its_path() -> None:
     } | {'__init__.py'}
     assert sorted(present - named) == [], 'modules without a line in docs/architecture.md'
     assert sorted(named - present) == [], 'lines of docs/architecture.md naming no module'
+
+
+def parameter_count(node: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
+    """The parameters a function declares: positional, keyword-only, *args and **kwargs."""
+    a = node.args
+    named = len(a.posonlyargs) + len(a.args) + len(a.kwonlyargs)
+    return named + (a.vararg is not None) + (a.kwarg is not None)
+
+
+def test_parameter_count_counts_every_kind() -> None:
+    tree = ast.parse('def f(a, /, b, *c, d, e=1, **g): pass')
+    assert parameter_count(tree.body[0]) == 6
+
+
+@pytest.mark.parametrize('path', sources(), ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_no_function_takes_more_than_12_parameters(path: Path) -> None:
+    tree = ast.parse(path.read_text(encoding='utf-8'))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            count = parameter_count(node)
+            assert count <= MAX_PARAMETERS, f'{path.name}:{node.lineno} {node.name}: {count}'

@@ -1,4 +1,4 @@
-"""The step loop of ``integrator.run_steps`` on a batch of realizations (compiled).
+"""The step loop of ``newmark.run_steps`` on a batch of realizations (compiled).
 
 The rows of Q, V, A (R, n) are R realizations of one model that differ only in their bit-rock
 germ. Per step, the linear products of all rows (history, modal <-> nodal projections, the
@@ -26,13 +26,15 @@ from drillstring_ros.dynamics.forces.projection import (
     scratch_rows,
 )
 from drillstring_ros.dynamics.rig.hoisting import commit_block, line_step
+from drillstring_ros.dynamics.step.records import StepOutcome, StepState
 from drillstring_ros.dynamics.step.stages import (
+    AXIAL,
     REPROJECT_STEPS,
     ROTATION,
-    _bit_forces,
     accepted,
     all_finite,
     begin_step,
+    bit_forces,
     commit_step,
     newmark_commit,
     newmark_predictor,
@@ -52,59 +54,38 @@ from drillstring_ros.dynamics.step.state import (
     UNMEASURED_STEPS,
 )
 
+# Columns of a row's fixed-point values within a step: the bit's contact mode, its speed
+# guess (rad/s), mean WOB guess, WOB, raw WOB (N), TOB (N m), the contraction factor and the
+# last change of the iterate.
+FP_MODE, FP_SPEED_GUESS, FP_WOB_GUESS, FP_WOB, FP_TOB, FP_RAW_WOB = range(6)
+FP_CONTRACTION, FP_LAST_CHANGE, N_FP = 6, 7, 8
+
 
 @njit(cache=True, nogil=True)
-def run_batch_steps(
-    n_steps,
-    dt,
-    Q,
-    V,
-    A,
-    fields,
-    state,
-    counters,
-    touching,
-    drive,
-    failed,
-    Mr_b,
-    Cr_b,
-    idx,
-    bit_modes,
-    top_modes,
-    coef,
-    P_b,
-    c,
-    PB,
-    Wb,
-    r_top,
-    max_accel,
-    drive_params,
-    wob_rate,
-    law_p,
-    germs,
-    tol,
-    max_iter,
-    force_args,
-):
+def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
     """Advance the rows r with ``failed[r]`` False by up to ``n_steps`` steps of dt, in place.
 
-    Arguments as ``integrator.run_steps``, one row per realization: Q, V, A (R, n), state
-    (R, N_STATE), counters (R, N_COUNTERS), touching (R, n_nodes), drive (R, k), fields
-    (R, 3, 6 n_nodes) the nodal fields of each row's q, v, a; ``germs``
-    (R, 3) the germ entries (g11, g12, g22); ``bit_modes`` the simulator's point modes (n, 3),
-    whose third column (the top's axial DOF) gives the block's position, written as the single
-    run writes it (the drill line's load is not applied: a Batch runs hoisting.model
-    hook_load). A row whose step fails (no convergence, bit solve
+    Arguments as ``newmark.run_steps``, one row per realization: ``state`` a
+    ``records.StepState`` of (R, ...) arrays (q, v, a (R, n), fields (R, 3, 6 n_nodes), slots
+    (R, N_STATE), touching (R, n_nodes), drive (R, k)), counters (R, N_COUNTERS); ``germs``
+    (R, 3) the germ entries (g11, g12, g22). A row whose step fails (no convergence, bit solve
     failure) gets ``failed[r]`` True and stays at its last good step; the call then returns
     after that step. Returns the number of steps taken by the rows that did not fail.
     """
-    a1, top_stiffness = coef[1], coef[4]  # NewmarkCoefficients
-    bit_rows = np.ascontiguousarray(bit_modes.T)
+    ops = model.operators
+    newmark = ops.coefficients
+    a1, top_stiffness = newmark.a1, newmark.top_stiffness
+    top_response, bit_response = ops.top_response, ops.bit_response
+    compliance, top_row = ops.bit_compliance, ops.top_row
+    bit_modes, bit_rows = model.bit_modes, model.bit_rows
+    tol, max_iter = model.solver.tolerance, model.solver.max_iterations
+    Q, V, A, fields, slots = state.q, state.v, state.a, state.fields, state.slots
+    touching, drive = state.touching, state.drive
+    modes = model.forces.modes
     R, nq = Q.shape
     nn = touching.shape[1]
     new_touching = np.zeros(touching.shape, dtype=np.bool_)
     new_drive = drive.copy()
-    fam = force_args[0]
     nf = fields.shape[2]
     # The arrays of a step, allocated once per call; the first m (or act.size) rows are used.
     terms = np.empty((R, 3, nq))  # per row: velocity, mass and damping histories
@@ -116,13 +97,13 @@ def run_batch_steps(
     qf = np.empty((R, nq))
     gathered = np.empty((R, nq))
     theta = np.empty(R)
-    begun = np.empty((R, 2))  # top speed, static WOB
+    new_speed = np.empty(R)  # top speed at the end of the step, rad/s
+    static_wob = np.empty(R)  # static WOB at the end of the step, N
     bit_terms = np.empty((R, 2, 2))  # per row: the bit rows of its velocity history and of q
     bit_disp_free = np.empty((R, 2))
     bit_speed_free = np.empty(2)
     bit_force = np.empty((R, 2))
-    # Per row: mode, speed guess, WOB guess, WOB, TOB, raw WOB, contraction, last change.
-    fp = np.empty((R, 8))
+    fp = np.empty((R, N_FP))  # per row: the fixed point's values (FP_MODE ...)
     unmeasured = np.empty(R, dtype=np.int64)
     iters = np.empty(R, dtype=np.int64)
     going = np.empty(R, dtype=np.bool_)
@@ -135,7 +116,7 @@ def run_batch_steps(
     dvk = np.empty((R, nf))
     dak = np.empty((R, nf))
     shifted = np.empty((R, nf))
-    work = scratch(R, fam[2].size, fam[4].shape[0])
+    work = scratch(R, modes.lateral_y.size, modes.phi_axial.shape[0])
     for n in range(n_steps):
         live = np.flatnonzero(~failed)
         m = live.size
@@ -144,24 +125,24 @@ def run_batch_steps(
         wk = scratch_rows(work, m)
         for j in range(m):
             r = live[j]
-            begun[j, 0], begun[j, 1], theta[j] = begin_step(
-                state[r], drive[r], new_drive[r], drive_params, max_accel, wob_rate, dt
+            new_speed[j], static_wob[j], theta[j] = begin_step(
+                slots[r], drive[r], new_drive[r], model.rig, dt
             )
-            step_history(Q[r], V[r], A[r], coef, dt, bit_rows, terms[j], qk[j], bit_terms[j])
+            step_history(Q[r], V[r], A[r], newmark, dt, bit_rows, terms[j], qk[j], bit_terms[j])
             row = fields[r]  # its q, v, a fields
-            newmark_predictor(row[0], row[1], row[2], coef, dt, nd_k[j], nd_vh[j])
-            st = state[r]
-            fp[j, 0] = st[BIT_CONTACT]
-            fp[j, 1] = st[BIT_SPEED_GUESS]
-            fp[j, 2] = st[MEAN_WOB_GUESS]
-            fp[j, 6] = st[CONTRACTION]
-            fp[j, 7] = 0.0
+            newmark_predictor(row[0], row[1], row[2], newmark, dt, nd_k[j], nd_vh[j])
+            st = slots[r]
+            fp[j, FP_MODE] = st[BIT_CONTACT]
+            fp[j, FP_SPEED_GUESS] = st[BIT_SPEED_GUESS]
+            fp[j, FP_WOB_GUESS] = st[MEAN_WOB_GUESS]
+            fp[j, FP_CONTRACTION] = st[CONTRACTION]
+            fp[j, FP_LAST_CHANGE] = 0.0
             unmeasured[j] = counters[r, UNMEASURED_STEPS]
             iters[j] = 0
             going[j] = True
             done[j] = False
-        block_rows_into(Mr_b, idx, terms[:m, 1], history[:m], wk)
-        block_rows_into(Cr_b, idx, terms[:m, 2], damping[:m], wk)
+        block_rows_into(ops.mass, modes, terms[:m, 1], history[:m], wk)
+        block_rows_into(ops.damping, modes, terms[:m, 2], damping[:m], wk)
         for j in range(m):
             for i in range(nq):
                 history[j, i] += damping[j, i]
@@ -175,20 +156,22 @@ def run_batch_steps(
                 j = act[i]
                 row = fields[live[j]]
                 dk[i] = nd_k[j]
-                newmark_rates(nd_k[j], row[0], row[1], row[2], nd_vh[j], coef, dt, dvk[i], dak[i])
+                newmark_rates(
+                    nd_k[j], row[0], row[1], row[2], nd_vh[j], newmark, dt, dvk[i], dak[i]
+                )
             wa = scratch_rows(work, na)
             nodal_forces_rows_into(
-                dk[:na], dvk[:na], dak[:na], *force_args, nt[:na], forces[:na], wa
+                dk[:na], dvk[:na], dak[:na], model.forces, nt[:na], forces[:na], wa
             )
             for i in range(na):
                 for k in range(nq):
                     forces[i, k] += history[act[i], k]
-            block_rows_into(P_b, idx, forces[:na], qf[:na], wa)  # then + theta c
+            block_rows_into(ops.solution, modes, forces[:na], qf[:na], wa)  # then + theta c
             for i in range(na):
                 th = theta[act[i]]
                 d0 = d1 = 0.0
                 for k in range(nq):
-                    x = qf[i, k] + th * c[k]
+                    x = qf[i, k] + th * top_response[k]
                     qf[i, k] = x
                     d0 += bit_modes[k, 0] * x
                     d1 += bit_modes[k, 1] * x
@@ -196,42 +179,46 @@ def run_batch_steps(
             for i in range(na):
                 j = act[i]
                 r = live[j]
-                st = state[r]
+                st = slots[r]
                 for k in range(2):
                     free = a1 * (bit_disp_free[i, k] - bit_terms[j, 1, k])
                     bit_speed_free[k] = free + bit_terms[j, 0, k]
-                ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = _bit_forces(
+                ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = bit_forces(
                     bit_speed_free,
                     bit_disp_free[i],
-                    Wb,
+                    compliance,
                     a1,
                     st[BIT_CONTACT],
                     st[HOLE],
-                    begun[j, 1],
-                    law_p,
+                    static_wob[j],
+                    law,
                     GermEntries(germs[r, 0], germs[r, 1], germs[r, 2]),
-                    fp[j, 1],
-                    fp[j, 2],
+                    fp[j, FP_SPEED_GUESS],
+                    fp[j, FP_WOB_GUESS],
                     st[LAST_RAW_WOB],
                 )
                 iters[j] = it + 1
                 going[j] = ok
                 solved[i] = ok
                 if ok:
-                    fp[j, 0], fp[j, 1], fp[j, 2] = now_mode, w_next, wob_next
-                    fp[j, 3], fp[j, 4], fp[j, 5] = wob, tob, wob_raw
-                    bit_force[j, 0] = force_u
+                    fp[j, FP_MODE], fp[j, FP_SPEED_GUESS], fp[j, FP_WOB_GUESS] = (
+                        now_mode,
+                        w_next,
+                        wob_next,
+                    )
+                    fp[j, FP_WOB], fp[j, FP_TOB], fp[j, FP_RAW_WOB] = wob, tob, wob_raw
+                    bit_force[j, AXIAL] = force_u
                     bit_force[j, ROTATION] = torque
             for i in range(na):
                 if not solved[i]:
                     continue
                 j = act[i]
                 r = live[j]
-                f_u, f_t = bit_force[j, 0], bit_force[j, ROTATION]
+                f_u, f_t = bit_force[j, AXIAL], bit_force[j, ROTATION]
                 change = 0.0
                 scale = 0.0
                 for k in range(nq):
-                    x = qf[i, k] + PB[k, 0] * f_u + PB[k, ROTATION] * f_t
+                    x = qf[i, k] + bit_response[k, AXIAL] * f_u + bit_response[k, ROTATION] * f_t
                     change += (x - qk[j, k]) ** 2
                     scale += (x - Q[r, k]) ** 2
                     qk[j, k] = x
@@ -239,23 +226,23 @@ def run_batch_steps(
                 scale = np.sqrt(scale) + 1e-300
                 rhs[j] = forces[i]
                 new_touching[r] = nt[i]
-                converged, fp[j, 6], unmeasured[j] = accepted(
+                converged, fp[j, FP_CONTRACTION], unmeasured[j] = accepted(
                     it,
                     change,
                     scale,
-                    fp[j, 7],
-                    fp[j, 6],
+                    fp[j, FP_LAST_CHANGE],
+                    fp[j, FP_CONTRACTION],
                     unmeasured[j],
                     tol,
-                    fp[j, 0] == state[r, BIT_CONTACT] and same_flags(nt[i], touching[r]),
+                    fp[j, FP_MODE] == slots[r, BIT_CONTACT] and same_flags(nt[i], touching[r]),
                 )
                 if converged:
                     going[j] = False
                     done[j] = True
-                fp[j, 7] = change
+                fp[j, FP_LAST_CHANGE] = change
             again = np.flatnonzero(going[:m])  # the next iteration's nodal fields
             if again.size:
-                project_rows(qk, again, fam, gathered, shifted, work)
+                project_rows(qk, again, modes, gathered, shifted, work)
                 for i in range(again.size):
                     nd_k[again[i]] = shifted[i]
         stop = False
@@ -265,42 +252,42 @@ def run_batch_steps(
                 failed[r] = True
                 stop = True
                 continue
-            f_u, f_t = bit_force[j, 0], bit_force[j, ROTATION]
-            mult = top_multiplier(theta[j], top_stiffness, rhs[j], bit_modes, f_u, f_t, r_top)
-            values = (
+            f_u, f_t = bit_force[j, AXIAL], bit_force[j, ROTATION]
+            mult = top_multiplier(theta[j], top_stiffness, rhs[j], bit_modes, f_u, f_t, top_row)
+            outcome = StepOutcome(
                 theta[j],
-                begun[j, 0],
-                begun[j, 1],
-                fp[j, 0],
-                fp[j, 1],
-                fp[j, 6],
-                fp[j, 2],
-                fp[j, 3],
-                fp[j, 5],
-                fp[j, 4],
+                new_speed[j],
+                static_wob[j],
+                fp[j, FP_MODE],
+                fp[j, FP_SPEED_GUESS],
+                fp[j, FP_CONTRACTION],
+                fp[j, FP_WOB_GUESS],
+                fp[j, FP_WOB],
+                fp[j, FP_RAW_WOB],
+                fp[j, FP_TOB],
                 mult,
-            )
-            commit_step(
-                Q[r],
-                V[r],
-                A[r],
-                qk[j],
-                coef,
-                dt,
-                terms[j, 0],
-                touching[r],
-                new_touching[r],
-                state[r],
-                counters[r],
-                drive[r],
-                new_drive[r],
-                bit_rows,
-                values,
                 iters[j],
                 unmeasured[j],
             )
-            line_speed, line_position, _ = line_step(state[r], dt)
-            commit_block(state[r], bit_rows, Q[r], V[r], idx[0], line_speed, line_position)
+            row = StepState(Q[r], V[r], A[r], fields[r], slots[r], touching[r], drive[r])
+            vel_history = terms[j, 0]
+            commit_step(
+                row,
+                counters[r],
+                qk[j],
+                newmark,
+                dt,
+                vel_history,
+                new_touching[r],
+                new_drive[r],
+                bit_rows,
+                outcome,
+            )
+            # the block's position as the single run writes it (a Batch has no drill line)
+            line_speed, line_position, _ = line_step(slots[r], dt)
+            commit_block(
+                slots[r], model.top_axial, Q[r], V[r], modes.axial, line_speed, line_position
+            )
         # The nodal fields of the rows that took the step (the integrator module docstring):
         # advanced, or projected afresh after every REPROJECT_STEPS-th step, each in one product.
         fresh = np.zeros(m, dtype=np.bool_)
@@ -311,14 +298,14 @@ def run_batch_steps(
             advanced[j] = not failed[r] and not fresh[j]
         moved = np.flatnonzero(advanced)
         if moved.size:
-            project_rows(qk, moved, fam, gathered, shifted, work)
+            project_rows(qk, moved, modes, gathered, shifted, work)
         for i in range(moved.size):
             j = moved[i]
             row = fields[live[j]]
-            newmark_commit(row[0], row[1], row[2], shifted[i], nd_vh[j], coef, dt)
+            newmark_commit(row[0], row[1], row[2], shifted[i], nd_vh[j], newmark, dt)
         rows = live[fresh]
         if rows.size:
-            projected = nodal_rows(np.vstack((Q[rows], V[rows], A[rows])), fam)
+            projected = nodal_rows(np.vstack((Q[rows], V[rows], A[rows])), modes)
             for j in range(rows.size):
                 for k in range(3):
                     fields[rows[j], k] = projected[k * rows.size + j]
@@ -328,10 +315,10 @@ def run_batch_steps(
 
 
 @njit(cache=True)
-def project_rows(x, rows, fam, gathered, nodal, work):
+def project_rows(x, rows, modes, gathered, nodal, work):
     """nodal[i] = the nodal fields of x[rows[i]] (``projection.nodal_rows_into``), by way of the
     scratch ``gathered`` (as many rows as x) and ``work`` (``projection.scratch`` as large)."""
     k = rows.size
     for i in range(k):
         gathered[i] = x[rows[i]]
-    nodal_rows_into(gathered[:k], fam, nodal[:k], scratch_rows(work, k))
+    nodal_rows_into(gathered[:k], modes, nodal[:k], scratch_rows(work, k))

@@ -13,14 +13,14 @@ from drillstring_ros.stream import speed_refusal
 
 
 class RigCommands:
-    """The operator's side of ``Simulator`` (its state vector ``_st``, limits and laws)."""
+    """The operator's side of ``Simulator`` (its ``state``, limits and laws)."""
 
     def set_setpoint(self, speed: float) -> None:
         """Top-drive speed setpoint (rad/s); ValueError (the reason) when ``stream.speed_refusal``
         refuses it (not finite, negative or above max_top_speed)."""
         if reason := speed_refusal(speed, self.max_top_speed):
             raise ValueError(reason)
-        self._st[slot.SETPOINT] = float(speed)
+        self.state.slots[slot.SETPOINT] = float(speed)
 
     def set_wob_setpoint(self, wob: float) -> None:
         """WOB setpoint (N): the hook load then follows buoyed weight - drag - ``wob`` at the
@@ -29,7 +29,7 @@ class RigCommands:
         if self._block:
             raise ValueError('WOB setpoints need hoisting.model hook_load: command the block')
         wob = checked_wob_setpoint(wob, self._operation.max_wob, self.buckling_wob)
-        self._st[slot.WOB_SETPOINT] = wob
+        self.state.slots[slot.WOB_SETPOINT] = wob
 
     def set_block_velocity(self, velocity: float) -> None:
         """Block velocity command (m/s, positive lowers the string): the drawworks follows it
@@ -38,27 +38,25 @@ class RigCommands:
         problem = block_command_problem(float(velocity), self.hoisting)
         if problem is not None:
             raise ValueError(problem)
-        self._st[slot.BLOCK_SETPOINT] = float(velocity)
+        self.state.slots[slot.BLOCK_SETPOINT] = float(velocity)
 
     @property
     def wob_setpoint(self) -> float:
         """WOB setpoint, N."""
-        return float(self._st[slot.WOB_SETPOINT])
+        return float(self.state.slots[slot.WOB_SETPOINT])
 
     @property
     def hook_load(self) -> float:
         """Hook load, N: of the static state (buoyed weight - drag - static WOB), plus the
         drill line's stretch beyond it under hoisting.model block."""
-        return self._hook_load_at(float(self._st[slot.STATIC_WOB])) + line_force(self._st)
-
-    def _hook_load_at(self, static_wob: float) -> float:
-        """Hook load (N) of the static state at ``static_wob`` (N)."""
-        return self._hook_load0 - (static_wob - self.config.operation.initial_wob)
+        return self.reduced.hook_load(float(self.state.slots[slot.STATIC_WOB])) + line_force(
+            self.state.slots
+        )
 
     def _hole_and_rop(self) -> tuple[float, float]:
         """The hole bottom's measured depth (m) and the bit's axial speed (m/s) now."""
-        rop = float(self._bit_modes[:, AXIAL] @ self._v)
-        return float(self._st[slot.HOLE]) + self._depth_offset, rop
+        rop = float(self.reduced.bit_modes[:, AXIAL] @ self.state.v)
+        return float(self.state.slots[slot.HOLE]) + self._depth_offset, rop
 
     def _enter_layer(self, index: int) -> None:
         """Drill on with the bit-rock law of formation layer ``index`` (formation.LayerLaws)."""

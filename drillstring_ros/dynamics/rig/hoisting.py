@@ -33,8 +33,6 @@ from drillstring_ros.dynamics.step.state import (
     LINE_STIFFNESS,
 )
 
-TOP_AXIAL = 2  # column of the point modes (bit axial, bit rotation, top axial)
-
 
 def block_command_problem(velocity: float, hoisting: Hoisting) -> str | None:
     """Why a block velocity command (m/s, positive lowers) is refused, in one line; None when
@@ -92,21 +90,22 @@ def line_step(state, dt):
 
 
 @njit(cache=True)
-def add_line_response(q_free, PB, load):
-    """q_free (n,) += the response to the line's load ``load`` (N), column TOP_AXIAL of PB."""
+def add_line_response(q_free, line_response, load):
+    """q_free (n,) += the response to the line's load ``load`` (N): ``line_response`` (n,)
+    is that to a unit load (records.StepOperators)."""
     for i in range(q_free.size):
-        q_free[i] += PB[i, TOP_AXIAL] * load
+        q_free[i] += line_response[i] * load
 
 
 @njit(cache=True)
-def commit_block(state, point_rows, q, v, axial, line_speed, line_position):
+def commit_block(state, top_axial, q, v, axial, line_speed, line_position):
     """After a converged step: the block's position and velocity (the top's axial
-    displacement, over the axial coordinates ``axial``: the other families have none there)
-    and the line's end."""
+    displacement: ``top_axial`` (n,) the modes there, summed over the axial coordinates
+    ``axial``, the other families having none there) and the line's end."""
     u = w = 0.0
     for k in axial:
-        u += point_rows[TOP_AXIAL, k] * q[k]
-        w += point_rows[TOP_AXIAL, k] * v[k]
+        u += top_axial[k] * q[k]
+        w += top_axial[k] * v[k]
     state[BLOCK_POSITION] = u
     state[BLOCK_VELOCITY] = w
     state[LINE_SPEED] = line_speed

@@ -20,7 +20,7 @@ def config():
 
 def new_batch(config, rows: int) -> Batch:
     first = Simulator(config)
-    batch = Batch([first] + [Simulator(config, basis=first.basis) for _ in range(rows - 1)])
+    batch = Batch([first] + [Simulator(config, reduced=first.reduced) for _ in range(rows - 1)])
     batch.reset([(SEED, i, DELTA) for i in range(rows)])
     return batch
 
@@ -39,19 +39,20 @@ def test_each_row_runs_at_its_own_setpoint_bit_for_bit(config):
     batch.advance(STEPS)
     for r, setpoint in enumerate(SETPOINTS):
         sim = alone(config, r, setpoint)
-        for name in ('_q', '_v', '_st'):
-            assert np.array_equal(getattr(batch.sims[r], name), getattr(sim, name)), (r, name)
-    speeds = batch.rows['_st'][:, slot.TOP_SPEED]
+        for name in ('q', 'v', 'slots'):
+            mine, theirs = getattr(batch.sims[r].state, name), getattr(sim.state, name)
+            assert np.array_equal(mine, theirs), (r, name)
+    speeds = batch.rows.slots[:, slot.TOP_SPEED]
     assert speeds[0] < speeds[1] < speeds[2]  # the drive ramps toward each row's own setpoint
 
 
 def test_a_bad_setpoint_changes_no_row(config):
     batch = new_batch(config, 3)
-    before = batch.rows['_st'][:, slot.SETPOINT].copy()
+    before = batch.rows.slots[:, slot.SETPOINT].copy()
     for bad, word in ((np.nan, 'finite'), (1e3, 'max_top_speed')):
         with pytest.raises(ValueError, match=f'row 2: .*{word}'):
             batch.set_setpoints(np.array([1.0, 2.0, bad]))
-        assert np.array_equal(batch.rows['_st'][:, slot.SETPOINT], before)
+        assert np.array_equal(batch.rows.slots[:, slot.SETPOINT], before)
     with pytest.raises(ValueError, match='shape'):
         batch.set_setpoints(np.ones(2))
 
@@ -64,7 +65,7 @@ def test_a_row_reset_alone_starts_afresh_and_the_others_go_on(config):
     fresh = Simulator(config)
     fresh.reset(seed=SEED + 1, realization=0, delta=DELTA)
     fresh._run(STEPS // 2, fresh.dt, 0)
-    assert np.array_equal(batch.sims[0]._q, fresh._q)
+    assert np.array_equal(batch.sims[0].state.q, fresh.state.q)
     other = alone(config, 1, config.operation.top_speed)
-    assert np.array_equal(batch.sims[1]._q, other._q)
+    assert np.array_equal(batch.sims[1].state.q, other.state.q)
     assert batch.sims[1].time == pytest.approx(STEPS * config.integrator.dt)

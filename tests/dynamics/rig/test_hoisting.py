@@ -16,6 +16,7 @@ from drillstring_ros.dynamics.batch.rows import Batch
 from drillstring_ros.dynamics.bit.law import forward_rop
 from drillstring_ros.dynamics.rig.hoisting import block_command_problem
 from drillstring_ros.dynamics.simulator import Simulator
+from drillstring_ros.dynamics.step import state as slot
 
 PERIOD_STEPS = 4  # 10 ms control periods at dt = 2.5 ms
 CLEARANCE = 0.02  # m
@@ -181,7 +182,9 @@ def test_drill_off_on_the_default_basis_is_its_reduced_stiffness(block_cfg):
     # the line is that of the reduced model, 7 % stiffer than the continuous string.
     sim = Simulator(block_cfg)
     axial = np.flatnonzero(sim.basis.family == 'axial')
-    bit = sim._bit_modes[axial, 0]
-    reduced = 1.0 / (bit @ np.linalg.solve(sim._Kr[np.ix_(axial, axial)], bit))
+    bit = sim.reduced.bit_modes[axial, 0]
+    static_wob = float(sim.state.slots[slot.STATIC_WOB])
+    stiffness = sim.reduced.matrices(static_wob)[0][np.ix_(axial, axial)]
+    reduced = 1.0 / (bit @ np.linalg.solve(stiffness, bit))
     assert drill_off_slope(block_cfg) == pytest.approx(reduced, rel=0.005)
     assert reduced / series_stiffness(block_cfg) == pytest.approx(1.071, abs=0.002)

@@ -46,12 +46,12 @@ class SampleEncoder:
     ) -> SampleMessages:
         """The messages of ``sample``; ``lateral``: with its profile at ``node_x`` (m from the
         top); ``clock``: with a /clock message."""
-        ns = self.ns(sample.time)
+        ns = stamp_ns(sample.time, self.origin)
         setpoint = None
         if self._setpoint != sample.top_setpoint:
             self._setpoint = float(sample.top_setpoint)
             setpoint = cdr.SETPOINT.encode(ns, self._setpoint)
-        return SampleMessages(
+        values = (
             ns,
             cdr.bit_state(ns, sample),
             cdr.top_drive_state(ns, sample),
@@ -59,3 +59,4 @@ class SampleEncoder:
             setpoint,
             cdr.clock(ns) if clock else None,
         )
+        return tuple.__new__(SampleMessages, values)  # without the Python-level __new__

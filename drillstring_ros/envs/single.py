@@ -23,26 +23,10 @@ class DrillStringEnv(gym.Env):
 
     metadata = {'render_modes': []}
 
-    def __init__(
-        self,
-        config: Config | str | Path | None = None,
-        control_period: float = 0.1,
-        episode_length: float = 60.0,
-        ground_truth: bool = False,
-        severity_weight: float = 1.0,
-        window: float | None = None,
-        delta: float | None = None,
-    ) -> None:
-        self.rows = EnvRows(
-            env_config(config),
-            1,
-            control_period,
-            episode_length,
-            ground_truth,
-            severity_weight,
-            window,
-            delta,
-        )
+    def __init__(self, config: Config | str | Path | None = None, **settings: Any) -> None:
+        """``settings``: the keyword arguments of ``rows.EnvRows`` (control_period,
+        episode_length, ground_truth, severity_weight, window, delta)."""
+        self.rows = EnvRows(env_config(config), 1, **settings)
         self.control_period = self.rows.control_period
         self.action_space = action_space(self.rows)
         self.observation_space = observation_space(self.rows)

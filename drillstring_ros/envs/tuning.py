@@ -95,8 +95,8 @@ def tune(
     env = DrillStringVectorEnv(
         (population + 1) * seeds,
         config,
-        control_period,
-        episode_length,
+        control_period=control_period,
+        episode_length=episode_length,
         delta=delta,
     )
     rng = np.random.default_rng(seed)

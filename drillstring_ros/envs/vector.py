@@ -31,26 +31,11 @@ class DrillStringVectorEnv(VectorEnv):
     metadata = {'render_modes': [], 'autoreset_mode': AutoresetMode.NEXT_STEP}
 
     def __init__(
-        self,
-        num_envs: int = 1,
-        config: Config | str | Path | None = None,
-        control_period: float = 0.1,
-        episode_length: float = 60.0,
-        ground_truth: bool = False,
-        severity_weight: float = 1.0,
-        window: float | None = None,
-        delta: float | None = None,
+        self, num_envs: int = 1, config: Config | str | Path | None = None, **settings: Any
     ) -> None:
-        self.rows = EnvRows(
-            env_config(config),
-            int(num_envs),
-            control_period,
-            episode_length,
-            ground_truth,
-            severity_weight,
-            window,
-            delta,
-        )
+        """``settings``: the keyword arguments of ``rows.EnvRows`` (control_period,
+        episode_length, ground_truth, severity_weight, window, delta)."""
+        self.rows = EnvRows(env_config(config), int(num_envs), **settings)
         self.num_envs = self.rows.rows
         self.control_period = self.rows.control_period
         self.single_action_space = action_space(self.rows)

@@ -48,6 +48,7 @@ README_ONLY = {
     'rerun': 'rerun-sdk',
     'pyarrow': 'rerun-sdk',  # rerun-sdk depends on it; imported with the rerun recorder only
     'distributed': 'dask[distributed]',
+    'gymnasium': 'gymnasium==1.4.0',  # the envs only (drillstring_ros.envs)
 }
 
 

@@ -34,6 +34,8 @@ def test_gymnasium_check_env_passes():
 def test_make_and_make_vec_build_the_envs():
     env = gym.make(ENV_ID, **SHORT)
     assert isinstance(env.unwrapped, DrillStringEnv)
+    by_module = gym.make(f'drillstring_ros.envs:{ENV_ID}', **SHORT)  # gymnasium imports it
+    assert isinstance(by_module.unwrapped, DrillStringEnv)
     vec = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode='vector_entry_point', **SHORT)
     assert isinstance(vec, DrillStringVectorEnv) and vec.num_envs == 3
     assert vec.metadata['autoreset_mode'] == AutoresetMode.NEXT_STEP

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
-from gymnasium.wrappers.vector import RecordEpisodeStatistics
+from gymnasium.wrappers.vector import NormalizeObservation, RecordEpisodeStatistics
 
 import drillstring_ros as ds
 from drillstring_ros.analysis.metrics import SlidingMetrics
@@ -176,7 +176,8 @@ def test_a_solver_failure_truncates_its_sub_env_and_the_others_run_on():
 
 
 def test_gymnasium_vector_wrappers_count_the_episodes():
-    vec = RecordEpisodeStatistics(DrillStringVectorEnv(2, **SHORT))
+    # NormalizeObservation accepts only the NEXT_STEP and DISABLED autoreset modes.
+    vec = RecordEpisodeStatistics(NormalizeObservation(DrillStringVectorEnv(2, **SHORT)))
     vec.reset(seed=0)
     total = np.zeros(2)
     for k in range(4):

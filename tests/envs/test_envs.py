@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
-from gymnasium.wrappers.vector import RecordEpisodeStatistics
+from gymnasium.wrappers.vector import NormalizeObservation, RecordEpisodeStatistics
 
 import drillstring_ros as ds
 from drillstring_ros.analysis.metrics import SlidingMetrics
@@ -34,6 +34,8 @@ def test_gymnasium_check_env_passes():
 def test_make_and_make_vec_build_the_envs():
     env = gym.make(ENV_ID, **SHORT)
     assert isinstance(env.unwrapped, DrillStringEnv)
+    by_module = gym.make(f'drillstring_ros.envs:{ENV_ID}', **SHORT)  # gymnasium imports it
+    assert isinstance(by_module.unwrapped, DrillStringEnv)
     vec = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode='vector_entry_point', **SHORT)
     assert isinstance(vec, DrillStringVectorEnv) and vec.num_envs == 3
     assert vec.metadata['autoreset_mode'] == AutoresetMode.NEXT_STEP
@@ -174,7 +176,8 @@ def test_a_solver_failure_truncates_its_sub_env_and_the_others_run_on():
 
 
 def test_gymnasium_vector_wrappers_count_the_episodes():
-    vec = RecordEpisodeStatistics(DrillStringVectorEnv(2, **SHORT))
+    # NormalizeObservation accepts only the NEXT_STEP and DISABLED autoreset modes.
+    vec = RecordEpisodeStatistics(NormalizeObservation(DrillStringVectorEnv(2, **SHORT)))
     vec.reset(seed=0)
     total = np.zeros(2)
     for k in range(4):

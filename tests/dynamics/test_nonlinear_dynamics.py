@@ -110,18 +110,22 @@ def test_impacts_where_the_gap_closes():
     assert seen > 10
 
 
-def test_runs_through_stall_and_backward_rotation():
+def test_runs_through_a_stall_and_restarts():
+    # The top drive does not reverse (stream.speed_refusal): stopped, the bit stalls on the
+    # rock; restarted, it drills again.
     sim = make(**AXIAL_TORSIONAL, operation={'initial_wob': 200e3, 'max_top_accel': 5.0})
 
     def setpoint(t):
-        return 5.215 if t < 5 else (0.0 if t < 12 else (-3.0 if t < 20 else 5.0))
+        return 5.215 if t < 5 else (0.0 if t < 12 else 5.0)
 
     h = history(sim, 30.0, setpoint=setpoint)
     assert np.all(np.isfinite(h))
     assert h[:, 3].min() >= 0.0  # WOB never tensile
     assert np.abs(h[(h[:, 0] > 9) & (h[:, 0] < 12), 1]).min() < 0.05  # stalled
-    assert h[(h[:, 0] > 16) & (h[:, 0] < 20), 1].mean() < -1.5  # turning backward
+    assert h[(h[:, 0] > 25), 1].mean() > 2.0  # turning again
     assert h[-1, 6] == pytest.approx(5.0)
+    with pytest.raises(ValueError, match='does not reverse'):
+        sim.set_setpoint(-3.0)
 
 
 def test_dt_convergence_second_order_on_smooth_case():

@@ -185,3 +185,22 @@ def test_drill_off_on_the_default_basis_is_its_reduced_stiffness(block_cfg):
     reduced = 1.0 / (bit @ np.linalg.solve(sim._Kr[np.ix_(axial, axial)], bit))
     assert drill_off_slope(block_cfg) == pytest.approx(reduced, rel=0.005)
     assert reduced / series_stiffness(block_cfg) == pytest.approx(1.071, abs=0.002)
+
+
+def test_off_bottom_under_hook_load_a_wob_setpoint_lowers_the_string_to_the_rock(block_cfg):
+    cfg = replace(
+        block_cfg,
+        hoisting={'model': 'hook_load'},
+        operation={'start': 'off_bottom', 'off_bottom_clearance': CLEARANCE},
+    )
+    sim = Simulator(cfg)
+    assert sim.wob_setpoint == 0.0
+    hanging = run(sim, 1.0)
+    assert all(abs(s.hook_load / buoyed_weight(cfg) - 1.0) < 0.01 for s in hanging)
+    assert not any(s.on_bottom for s in hanging)
+    sim.set_wob_setpoint(100e3)  # the hook load falls at operation.wob_rate: the string moves
+    samples = run(sim, 20.0)
+    late = [s for s in samples if s.time > 15.0]
+    assert all(s.on_bottom for s in late)
+    assert np.mean([s.wob for s in late]) == pytest.approx(100e3, rel=0.02)
+    assert late[-1].hole_depth > 1600.0 + CLEARANCE + 0.005

@@ -275,9 +275,9 @@ class Simulator(RigCommands):
             if st[slot.STATIC_WOB] != st[slot.WOB_SETPOINT]:
                 per_step = self._operation.wob_rate * self.dt
                 chunk = min(n_steps, max(1, int(self._operation.wob_stiffness_step / per_step)))
-            chunk = self._layers.safe_steps(*self._hole_and_rop(), self.dt, chunk)
+            chunk = self._layer_steps(chunk, self.dt)
             self._run(chunk, self.dt, 0)
-            self._enter_layer(self._layers.index_at(self._hole_and_rop()[0]))
+            self._update_layer()
             n_steps -= chunk
             if st[slot.STATIC_WOB] != self._stiffness_wob:
                 self._set_stiffness(float(st[slot.STATIC_WOB]))
@@ -337,7 +337,7 @@ class Simulator(RigCommands):
         st = self._st
         if st[slot.STATIC_WOB] != st[slot.WOB_SETPOINT]:
             n = 1
-        n = self._layers.safe_steps(*self._hole_and_rop(), self.dt * period_steps, n)
+        n = self._layer_steps(n, self.dt * period_steps)
         start = _time.perf_counter()
         flags = np.zeros(n, dtype=np.bool_) if lateral is None else np.array(lateral[:n], bool)
         record = np.empty((n, N_RECORD))
@@ -358,7 +358,7 @@ class Simulator(RigCommands):
         finally:
             self._wall += _time.perf_counter() - start
         layer = self.layer
-        self._enter_layer(self._layers.index_at(self._hole_and_rop()[0]))
+        self._update_layer()
         samples = [
             self._sample(row, touched[p], *_profile(profiles[p, 0], flags[p]), layer)
             for p, row in enumerate(record[:done].tolist())
@@ -384,9 +384,7 @@ class Simulator(RigCommands):
     def _sample(self, row: list, contact: np.ndarray, y, z, radial, layer=None) -> Sample:
         """The sample of a record row (``periods.N_RECORD`` values) and its contact flags, in
         ``layer`` (None: the current one)."""
-        hook_load = self._hook_load_at(row[slot.STATIC_WOB])
-        if self._block:
-            hook_load += line_force(row)
+        hook_load = self._hook_load_at(row[slot.STATIC_WOB]) + line_force(row)  # 0: hook_load
         depths = (self._hole0, self._depth_offset)
         layer = self.layer if layer is None else layer
         return record_sample(row, contact, y, z, radial, depths, hook_load, layer)

@@ -65,6 +65,18 @@ class RigCommands:
         rop = float(self._bit_modes[:, AXIAL] @ self._v)
         return float(self._st[slot.HOLE]) + self._depth_offset, rop
 
+    def _layer_steps(self, most: int, dt: float) -> int:
+        """Steps of ``dt`` (s), at most ``most``, in which the hole bottom cannot reach the next
+        layer top (``formation.LayerLaws.safe_steps``); ``most`` without layers."""
+        if not self._layers.tops:
+            return most
+        return self._layers.safe_steps(*self._hole_and_rop(), dt, most)
+
+    def _update_layer(self) -> None:
+        """Drill on in the layer of the hole bottom now (nothing to do without layers)."""
+        if self._layers.tops:
+            self._enter_layer(self._layers.index_at(self._hole_and_rop()[0]))
+
     def _enter_layer(self, index: int) -> None:
         """Drill on with the bit-rock law of formation layer ``index`` (formation.LayerLaws)."""
         self.law = self._layers.laws[index]

@@ -81,14 +81,15 @@ class Simulator(RigCommands):
 
     def _initial_state(self) -> None:
         """The paper's initial state (``step.initial_state``), counters at zero."""
-        self._enter_layer(0)
+        op = self.config.operation
+        clearance = op.off_bottom_clearance if op.start == 'off_bottom' else 0.0
+        length = self.config.geometry.length  # the bit's measured depth at the start
+        self._enter_layer(self._layers.index_at(length + clearance))
         self.state, self.hole0 = initial_state(self.config, self.reduced, self.law)
-        slots = self.state.slots
         # measured depth = axial displacement + the string's length less the bit's start
-        self._depth_offset = self.config.geometry.length - float(slots[slot.BIT_U])
-        self._enter_layer(self._layers.index_at(float(slots[slot.HOLE]) + self._depth_offset))
+        self._depth_offset = length - float(self.state.slots[slot.BIT_U])
         self.counters = slot.new_counters()
-        self._stiffness_wob = float(slots[slot.STATIC_WOB])
+        self._stiffness_wob = float(self.state.slots[slot.STATIC_WOB])
         self._run_steps.retype()
         self._wall = 0.0
 
@@ -168,9 +169,9 @@ class Simulator(RigCommands):
             if st[slot.STATIC_WOB] != st[slot.WOB_SETPOINT]:
                 per_step = self._operation.wob_rate * self.dt
                 chunk = min(n_steps, max(1, int(self._operation.wob_stiffness_step / per_step)))
-            chunk = self._layers.safe_steps(*self._hole_and_rop(), self.dt, chunk)
+            chunk = self._layer_steps(chunk, self.dt)
             self._run(chunk, self.dt, 0)
-            self._enter_layer(self._layers.index_at(self._hole_and_rop()[0]))
+            self._update_layer()
             n_steps -= chunk
             self._stiffness_wob = float(st[slot.STATIC_WOB])
 
@@ -203,7 +204,7 @@ class Simulator(RigCommands):
         st = self.state.slots
         if st[slot.STATIC_WOB] != st[slot.WOB_SETPOINT]:
             n = 1
-        n = self._layers.safe_steps(*self._hole_and_rop(), self.dt * period_steps, n)
+        n = self._layer_steps(n, self.dt * period_steps)
         start = _time.perf_counter()
         flags = np.zeros(n, dtype=np.bool_) if lateral is None else np.array(lateral[:n], bool)
         rows = self.reduced.profile_rows
@@ -231,7 +232,7 @@ class Simulator(RigCommands):
         finally:
             self._wall += _time.perf_counter() - start
         layer = self.layer
-        self._enter_layer(self._layers.index_at(self._hole_and_rop()[0]))
+        self._update_layer()
         samples = [
             self._sample(row, out.touched[p], *_profile(out.profiles[p, 0], flags[p]), layer)
             for p, row in enumerate(out.record[:done].tolist())
@@ -255,9 +256,7 @@ class Simulator(RigCommands):
     def _sample(self, row: list, contact: np.ndarray, y, z, radial, layer=None) -> Sample:
         """The sample of a record row (``periods.N_RECORD`` values) and its contact flags, in
         formation ``layer`` (None: the current one)."""
-        hook_load = self.reduced.hook_load(row[slot.STATIC_WOB])
-        if self._block:
-            hook_load += line_force(row)
+        hook_load = self.reduced.hook_load(row[slot.STATIC_WOB]) + line_force(row)  # 0: hook_load
         depths = (self.hole0, self._depth_offset)
         layer = self.layer if layer is None else layer
         return record_sample(row, contact, y, z, radial, depths, hook_load, layer)

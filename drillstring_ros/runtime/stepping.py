@@ -224,6 +224,7 @@ class SteppingLoop(LoopRequests):
             if paced != rtf:
                 pacer.anchor(self._stats.node_time, rtf)
                 paced, behind = rtf, False
+            period0 = self.clock()  # the wall time of the period, lock-step's wait included
             if self.lockstep is not None and not self._answered():
                 continue  # interrupted: a pause, a reset, a step or the end
             most = free_periods(values, offset + self.sim.time) if free else 1
@@ -265,7 +266,7 @@ class SteppingLoop(LoopRequests):
                 s = self._stats
                 s.overruns = pacer.overruns
                 s.run_sim += len(samples) / values['publish_rate']
-                s.run_wall += self.clock() - wall0
+                s.run_wall += self.clock() - period0
                 s.run_cpu += self.cpu_clock() - cpu0
                 s.run_step_cpu += step_cpu
                 s.publish_cpu = self.emitter.cpu

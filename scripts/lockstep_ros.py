@@ -15,23 +15,27 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing
-import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tests'))
 from controls_ros import BIN, recorded, start, start_controller, stop, write_config  # noqa: E402
+from ros_domain import build_ros_env, held_domain  # noqa: E402
 
 from drillstring_ros import load_config  # noqa: E402
 from drillstring_ros.studies.controls import format_figures, stick_slip_figures  # noqa: E402
 
+# Plays the paused simulator (simulation_interfaces) once the controller is on the graph; prints
+# the monotonic time of the answer.
 PLAY_SCRIPT = r"""
 import sys, time
 import rclpy
-from simulation_interfaces.msg import SimulationState
+from simulation_interfaces.msg import Result, SimulationState
 from simulation_interfaces.srv import SetSimulationState
 rclpy.init()
 node = rclpy.create_node('lockstep_starter')
@@ -46,7 +50,8 @@ time.sleep(2.0)  # the simulator and the controller match their endpoints
 future = client.call_async(SetSimulationState.Request(
     state=SimulationState(state=SimulationState.STATE_PLAYING)))
 rclpy.spin_until_future_complete(node, future, timeout_sec=60)
-print(time.monotonic(), future.result().result.result, flush=True)
+assert future.result().result.result == Result.RESULT_OK, future.result().result.error_message
+print(time.monotonic(), flush=True)
 """
 
 
@@ -98,11 +103,17 @@ def main() -> None:
     parser.add_argument('--duration', type=float, default=60.0, help='s of simulated time')
     parser.add_argument('--transient', type=float, default=20.0, help='s left out of figures')
     parser.add_argument('--load', type=int, default=2, help='busy processes of the second run')
-    parser.add_argument('--domain', type=int, default=24, help='ROS_DOMAIN_ID of the runs')
     parser.add_argument('--out', default='build/lockstep', help='directory of the MCAPs')
     args = parser.parse_args()
     Path(args.out).mkdir(parents=True, exist_ok=True)
-    env = dict(os.environ, ROS_DOMAIN_ID=str(args.domain))
+    with held_domain() as domain, tempfile.TemporaryDirectory() as tmp:
+        if domain is None:
+            raise SystemExit('every ROS domain is held by another session')
+        compare(args, build_ros_env(domain, Path(tmp), Path(sys.prefix)))
+
+
+def compare(args, env: dict[str, str]) -> None:
+    """The three runs in the ROS environment ``env`` (a domain of their own)."""
     config = write_config(Path(args.out) / 'paper.yaml', {'top_drive': {'model': args.drive}})
     cfg = load_config(config)
     speeds = {}

@@ -6,37 +6,22 @@ no period computed without its answer. Read back with mcap's own reader."""
 from __future__ import annotations
 
 import multiprocessing
+import sys
 
 import pytest
 
 pytest.importorskip('rclpy')
 pytest.importorskip('simulation_interfaces', reason='make setup builds it (interfaces/)')
 
+from conftest import REPO  # noqa: E402
 from mcap.reader import make_reader  # noqa: E402
 from mcap_ros2.decoder import DecoderFactory  # noqa: E402
 from node_harness import SimProcess, run_script, sim_command  # noqa: E402
 
+sys.path.insert(0, str(REPO / 'scripts'))
+from lockstep_ros import PLAY_SCRIPT  # noqa: E402
+
 DURATION = 0.5  # s of simulated time: 50 control periods at 100 Hz
-PLAY = r"""
-import time
-import rclpy
-from simulation_interfaces.msg import Result, SimulationState
-from simulation_interfaces.srv import SetSimulationState
-rclpy.init()
-node = rclpy.create_node('lockstep_player')
-client = node.create_client(SetSimulationState, 'drillstring_sim/set_simulation_state')
-assert client.wait_for_service(timeout_sec=120)
-end = time.monotonic() + 120
-while (node.count_publishers('/top_drive/speed_cmd') < 1
-       or node.count_subscribers('/top_drive/state') < 1):
-    assert time.monotonic() < end, 'the controller is not on the graph'
-    time.sleep(0.1)
-time.sleep(2.0)  # the simulator and the controller match their endpoints
-future = client.call_async(SetSimulationState.Request(
-    state=SimulationState(state=SimulationState.STATE_PLAYING)))
-rclpy.spin_until_future_complete(node, future, timeout_sec=60)
-assert future.result().result.result == Result.RESULT_OK
-"""
 
 
 def busy() -> None:
@@ -59,7 +44,7 @@ def closed_loop(tmp_path, ros_env, prefix, name: str) -> tuple[list, list, str]:
         "rerun:='off'",
     )
     try:
-        player = run_script(PLAY, ros_env, 300)
+        player = run_script(PLAY_SCRIPT, ros_env, 300)
         assert player.returncode == 0, player.stderr + ''.join(sim.stderr)
         code, _, log = sim.finish(timeout=120)
         assert code == 0, log

@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_stepping_loop import PERIOD, Run, stamps, walls
+from test_stepping_loop import CONFIG, PERIOD, Run, stamps, walls
 
+from drillstring_ros.config import replace
+from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.runtime.lockstep import COMMAND_TOPICS
 from drillstring_ros.runtime.requests import MAX_STEP_PERIODS, ResetRequest
 
@@ -87,3 +89,23 @@ def test_lockstep_computes_a_period_once_the_last_state_is_answered_or_the_timeo
     w = walls(run)
     assert w[3] - w[2] == pytest.approx(0.5, abs=1e-3)  # the timeout, then on
     assert w[2] - w[1] < 1e-3 and w[5] - w[4] < 1e-3
+
+
+@pytest.mark.parametrize('germ', ['next', 'same'])
+def test_a_reset_of_the_state_draws_the_germ_as_reset_germ_says(germ):
+    sim = Simulator(replace(CONFIG, uncertainty={'delta': 0.1}))
+    run = Run(sim, real_time_factor=1.0, reset_germ=germ, delta=0.1)
+    at_reset = []
+
+    def reset() -> None:
+        at_reset.append(len(run.published))  # the next sample is the reset state
+        run.loop.request_reset()
+
+    run.time.at(0.2, reset)
+    run.time.at(0.5, run.loop.stop.set)
+    run.run()
+    assert run.loop.sim.realization == (0 if germ == 'same' else 1)
+    (k,) = at_reset
+    first = [p[2].bit_speed for p in run.published[:20]]
+    again = [p[2].bit_speed for p in run.published[k : k + 20]]
+    assert (again == first) == (germ == 'same')  # the same run again, bit for bit

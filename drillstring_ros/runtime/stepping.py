@@ -8,8 +8,11 @@ the real-time factor asks; ``intake`` takes the commands received at the start o
 samples the ``emitter`` thread publishes and records while the next call runs: the compiled
 call releases the GIL).
 Other threads (the ROS callbacks) only call the small methods ``request_reset``, ``pause``,
-``update``, ``record`` and ``snapshot``, which exchange values under a lock and never wait for
-the model. Wall time comes from ``clock`` and waits go through ``wait`` (a fake clock in tests).
+``step``, ``cancel_step`` (:mod:`~drillstring_ros.runtime.loop_requests`), ``update``,
+``record`` and ``snapshot``, which exchange values under a lock and never wait for the model.
+In lock-step (:mod:`~drillstring_ros.runtime.lockstep`) each period waits for the answers to
+the state published last. Wall time comes from ``clock`` and waits go through ``wait`` (a fake
+clock in tests).
 """
 
 from __future__ import annotations

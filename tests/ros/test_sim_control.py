@@ -46,16 +46,16 @@ for c in clients.values():
     assert c.wait_for_service(timeout_sec=60)
 assert action.wait_for_server(timeout_sec=60)
 
-def wait(future, timeout=120.0):
+def wait(future, what, timeout=120.0):
     end = time.monotonic() + timeout
     while not future.done():
-        assert time.monotonic() < end, 'no answer'
+        assert time.monotonic() < end, f'no answer to {what}'
         time.sleep(0.002)
     return future.result()
 
 def call(name, **fields):
     client = clients[name]
-    return wait(client.call_async(client.srv_type.Request(**fields)))
+    return wait(client.call_async(client.srv_type.Request(**fields)), f'{name} {fields}')
 
 def state():
     return call('get_simulation_state').state.state
@@ -80,9 +80,10 @@ def settled():
         time.sleep(0.3)
     return clock[-1]
 
-out = {'features': list(call('get_simulator_features').features.features)}
 while not clock:
     time.sleep(0.01)
+time.sleep(1.0)  # the node's service servers match the clients' response readers too
+out = {'features': list(call('get_simulator_features').features.features)}
 out['start'] = state()
 out['step_playing'] = step(1)
 out['pause'] = set_state(SimulationState.STATE_PAUSED)
@@ -93,26 +94,23 @@ out['clock_100'] = settled() - t0
 out['step_too_many'] = step(MAX + 1)
 
 feedback = []
-goal = wait(action.send_goal_async(SimulateSteps.Goal(steps=50),
-                                   feedback_callback=lambda f: feedback.append(
-                                       [f.feedback.completed_steps, f.feedback.remaining_steps])))
+goal = wait(action.send_goal_async(SimulateSteps.Goal(steps=50), feedback_callback=lambda f:
+    feedback.append([f.feedback.completed_steps, f.feedback.remaining_steps])), 'goal 50')
 assert goal.accepted
-done = wait(goal.get_result_async())
-end = time.monotonic() + 10  # the feedback topic is not ordered with the result service
-while (not feedback or feedback[-1][0] < 50) and time.monotonic() < end:
-    time.sleep(0.01)
+done = wait(goal.get_result_async(), 'result 50')  # rclpy drops the feedback that comes after it
 out['action'] = [done.status, done.result.result.result, list(feedback)]
 out['clock_150'] = settled() - t0
 
 feedback = []
-goal = wait(action.send_goal_async(SimulateSteps.Goal(steps=MAX),
-                                   feedback_callback=lambda f: feedback.append(
-                                       f.feedback.completed_steps)))
+goal = wait(action.send_goal_async(SimulateSteps.Goal(steps=MAX), feedback_callback=lambda f:
+    feedback.append(f.feedback.completed_steps)), 'goal MAX')
+end = time.monotonic() + 120
 while len(feedback) < 3:
+    assert time.monotonic() < end, 'no feedback'
     time.sleep(0.01)
 out['state_during_long_step'] = state()
-wait(goal.cancel_goal_async())
-done = wait(goal.get_result_async())
+wait(goal.cancel_goal_async(), 'cancel')
+done = wait(goal.get_result_async(), 'result MAX')
 out['cancelled'] = [done.status, done.result.result.result, done.result.result.error_message,
                     max(feedback) < MAX]
 out['state_after_cancel'] = state()
@@ -182,9 +180,8 @@ def test_a_simulation_interfaces_client_drives_the_node(ros_env, installed_packa
     assert f'at most {MAX_STEP_PERIODS}' in seen['step_too_many'][1]
     status, code_, feedback = seen['action']
     assert status == 4 and code_ == ok  # action_msgs/GoalStatus.STATUS_SUCCEEDED
-    assert feedback[-1] == [50, 0]
-    assert all(c + r == 50 for c, r in feedback)
-    assert [c for c, _ in feedback] == sorted(c for c, _ in feedback)
+    assert feedback and all(c + r == 50 and 0 < c <= 50 for c, r in feedback)
+    assert [c for c, _ in feedback] == sorted({c for c, _ in feedback})  # each step once
     assert seen['clock_150'] == pytest.approx(1.5, abs=1e-9)
     assert seen['state_during_long_step'] == SimulationState.STATE_PAUSED
     status, code_, message, short = seen['cancelled']

@@ -245,6 +245,7 @@ def test_the_recording_holds_the_live_topics_and_messages(tmp_path, ros_env, ins
         listener.kill()
     metadata, recorded = recording(path)
     graph = {name for name, _ in topics} | {name for name, _ in subscribed}
+    graph = {name for name in graph if '/_action/' not in name}  # the action's hidden topics
     assert set(recorded) == LIVE == graph - {'/rosout', '/parameter_events'}
     origin = int(metadata['stamp_origin'])
     assert wall_start <= origin <= time.time_ns()

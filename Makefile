@@ -31,7 +31,7 @@ PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/drillstrin
 		-o -name '*.c' -o -name '*.h' \) -not -path '*/__pycache__/*' 2>/dev/null)
 
 TARGETS := help setup sim test test-noble setup-noble lint format bench soak loadtest \
-	recordings stickslip controls convergence validation clean
+	recordings stickslip controls lockstep convergence validation clean
 
 .PHONY: $(TARGETS) check
 
@@ -50,6 +50,7 @@ help:
 	@echo '  recordings  regenerate the sample recordings in recordings/ (MCAP + RRD)'
 	@echo '  stickslip   regenerate the stick-slip map in docs/stickslip/'
 	@echo '  controls    sim + softtorque / driller as processes: the closed-loop figures of docs/controls.md'
+	@echo '  lockstep    sim + softtorque in lock-step, quiet and loaded: the figures of docs/node.md'
 	@echo '  convergence print the time-step convergence study of docs/dynamics.md'
 	@echo '  validation  rerun the paper'"'"'s figures 2-5 into docs/validation.md (about 10 min on 2 cores)'
 	@echo '  clean       remove .venv and build products'
@@ -202,6 +203,10 @@ stickslip: setup
 controls: setup
 	$(ROS_ENV) '$(VPY)' scripts/controls_ros.py --plot docs/controls/softtorque_ros_pi.png
 	$(ROS_ENV) '$(VPY)' scripts/controls_ros.py --mode wob-step --plot docs/controls/wob_step_ros.png
+
+# The lock-step figures of docs/node.md (about 10 min on a loaded 2-core machine).
+lockstep: setup
+	$(ROS_ENV) '$(VPY)' scripts/lockstep_ros.py
 
 convergence: setup
 	$(ROS_ENV) '$(VPY)' scripts/dt_convergence.py

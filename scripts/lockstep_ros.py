@@ -6,7 +6,8 @@ At the paper case (``--drive`` top drive), three runs of ``drillstring-sim`` at 
 machine. The lock-step runs start paused and are played through simulation_interfaces once the
 controller is on the graph. Prints the stick-slip figures after ``--transient`` s, the largest
 bit-speed difference between the two lock-step runs, and the lock-step rate (control periods
-per wall second).
+per wall second); exits 1 unless the two lock-step runs agree to 1e-9 rad/s and the
+lock-step severity is at most half the plain run's.
 
     .venv/bin/python scripts/lockstep_ros.py [--duration 60] [--transient 20] [--load 2]
 """
@@ -30,6 +31,7 @@ from ros_domain import build_ros_env, held_domain  # noqa: E402
 from drillstring_ros import load_config  # noqa: E402
 from drillstring_ros.studies.controls import format_figures, stick_slip_figures  # noqa: E402
 
+TRAJECTORY_TOLERANCE = 1e-9  # rad/s between the bit speeds of the two lock-step runs
 # Plays the paused simulator (simulation_interfaces) once the controller is on the graph; prints
 # the monotonic time of the answer.
 PLAY_SCRIPT = r"""
@@ -116,7 +118,7 @@ def compare(args, env: dict[str, str]) -> None:
     """The three runs in the ROS environment ``env`` (a domain of their own)."""
     config = write_config(Path(args.out) / 'paper.yaml', {'top_drive': {'model': args.drive}})
     cfg = load_config(config)
-    speeds = {}
+    speeds, severity = {}, {}
     for name, lockstep, load in (
         ('plain', False, 0),
         ('lockstep-quiet', True, 0),
@@ -133,6 +135,7 @@ def compare(args, env: dict[str, str]) -> None:
         samples, _, rate = recorded(mcap)
         f = stick_slip_figures(cfg, samples, rate, args.transient)
         speeds[name] = np.array([s.bit_speed for s in samples])
+        severity[name] = f['severity']
         periods = len(samples) - 1
         rate_text = f', {periods / wall:.0f} periods per wall s' if lockstep else ''
         print(f'{format_figures(name, f)}{rate_text}', flush=True)
@@ -141,8 +144,11 @@ def compare(args, env: dict[str, str]) -> None:
     diff = float(np.max(np.abs(quiet - loaded))) if same else float('inf')
     print(
         f'lock-step runs: {quiet.size} and {loaded.size} samples, bit speed apart by at most '
-        f'{diff:.3g} rad/s'
+        f'{diff:.3g} rad/s; severity {severity["lockstep-quiet"] / severity["plain"]:.3f} of '
+        'the plain run'
     )
+    if diff > TRAJECTORY_TOLERANCE or severity['lockstep-quiet'] > 0.5 * severity['plain']:
+        raise SystemExit('lock-step: not the same trajectory, or not half the plain severity')
 
 
 if __name__ == '__main__':

@@ -7,9 +7,12 @@ the real-time factor asks; ``intake`` takes the commands received at the start o
 (free running: of every ``pacing.FREE_PERIODS`` periods, computed in one compiled call, whose
 samples the ``emitter`` thread publishes and records while the next call runs: the compiled
 call releases the GIL).
-Other threads (the ROS callbacks) only call ``request_reset``, ``pause``, ``update``, ``record``,
-``snapshot`` and the command intake ``setpoints``, which exchange values under locks and never
-wait for the model. Wall time comes from ``clock``, waits go through ``wait`` (fakes in tests).
+Other threads (the ROS callbacks) only call the small methods ``request_reset``, ``pause``,
+``step``, ``cancel_step`` (:mod:`~drillstring_ros.runtime.loop_requests`), ``update``,
+``record``, ``snapshot`` and the command intake ``setpoints``, which exchange values under
+locks and never wait for the model. In lock-step (:mod:`~drillstring_ros.runtime.lockstep`)
+each period waits for the answers to the state published last. Wall time comes from ``clock``
+and waits go through ``wait`` (a fake clock in tests).
 """
 
 from __future__ import annotations
@@ -225,6 +228,7 @@ class SteppingLoop(LoopRequests):
             if paced != rtf:
                 pacer.anchor(self._stats.node_time, rtf)
                 paced, behind = rtf, False
+            period0 = self.clock()  # the wall time of the period, lock-step's wait included
             if self.lockstep is not None and not self._answered():
                 continue  # interrupted: a pause, a reset, a step or the end
             most = free_periods(values, offset + self.sim.time) if free else 1
@@ -265,7 +269,7 @@ class SteppingLoop(LoopRequests):
                 s = self._stats
                 s.overruns = pacer.overruns
                 s.run_sim += len(samples) / values['publish_rate']
-                s.run_wall += self.clock() - wall0
+                s.run_wall += self.clock() - period0
                 s.run_cpu += self.cpu_clock() - cpu0
                 s.run_step_cpu += step_cpu
                 s.publish_cpu = self.emitter.cpu

@@ -13,7 +13,7 @@ from collections.abc import Iterable, Sequence
 from drillstring_ros.messages import schemas
 from drillstring_ros.runtime.options import NOW, RESET, SPECS, ParamSpec
 
-EXIT_STARTUP = 2  # a bad parameter, configuration or path at start-up
+EXIT_OK, EXIT_STARTUP = 0, 2  # a controller's: shut down by a signal, a bad start-up
 
 HELP_FLAGS = ('-h', '--help')
 WIDTH = 99

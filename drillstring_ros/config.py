@@ -171,6 +171,29 @@ class Uncertainty:
 
 
 @dataclass(frozen=True)
+class SensorNoise:  # standard deviations of the rig's surface sensors' Gaussian noise
+    hook_load: float = _num(0.0, unit='N')
+    surface_torque: float = _num(0.0, unit='N m')
+    top_drive_speed: float = _num(0.0, unit='rad/s')
+    block_position: float = _num(0.0, unit='m')
+    bit_depth: float = _num(0.0, unit='m')
+    hole_depth: float = _num(0.0, unit='m')
+
+
+@dataclass(frozen=True)
+class Mwd:  # MWD mud-pulse telemetry: a report of each period (s), received delay s late
+    period: float = _num(0.0, 3600.0, lo_open=True, unit='s')
+    delay: float = _num(0.0, 3600.0, unit='s')
+
+
+@dataclass(frozen=True)
+class Sensors:  # what a rig measures (messages/sensors.py); seed -1: the run's seed
+    noise: SensorNoise
+    seed: int = _int(-1, 2**63 - 1)
+    mwd: Mwd
+
+
+@dataclass(frozen=True)
 class Config:
     """The whole model configuration (see ``defaults.yaml`` for the meaning of every key)."""
 
@@ -188,6 +211,7 @@ class Config:
     top_drive: TopDrive
     integrator: Integrator
     uncertainty: Uncertainty
+    sensors: Sensors
 
 
 def _check_number(key: str, value: Any, meta: dict) -> float | int:
@@ -206,8 +230,7 @@ def _check_number(key: str, value: Any, meta: dict) -> float | int:
         raise ConfigError(f'{key}: must be finite, got {value!r}')
     lo, hi, lo_open, hi_open = meta['range']
     if (value < lo or (lo_open and value == lo)) or (value > hi or (hi_open and value == hi)):
-        left = '(' if lo_open else '['
-        right = ')' if hi_open else ']'
+        left, right = '(' if lo_open else '[', ')' if hi_open else ']'
         unit = f' {meta["unit"]}' if meta.get('unit') else ''
         raise ConfigError(
             f'{key}: {value!r} is outside the allowed range {left}{lo}, {hi}{right}{unit}'
@@ -235,12 +258,12 @@ def _build(cls: type, data: Any, key: str):
 def _value(f: dataclasses.Field, value: Any, key: str):
     kind = f.type if isinstance(f.type, str) else f.type.__name__
     if kind.startswith('tuple['):
-        item = {'Section': Section, 'Stabilizer': Stabilizer}[kind[6:].split(',')[0].strip(' ]')]
+        item = globals()[kind[6:].split(',')[0].strip(' ]')]  # the dataclass of an item
         if not isinstance(value, list):
             raise ConfigError(f'{key}: expected a list, got {value!r}')
         return tuple(_build(item, v, f'{key}[{i}]') for i, v in enumerate(value))
-    if kind in _NESTED:
-        return _build(_NESTED[kind], value, key)
+    if dataclasses.is_dataclass(section := globals().get(kind)):  # a nested section
+        return _build(section, value, key)
     if kind == 'bool':
         if not isinstance(value, bool):
             raise ConfigError(f'{key}: expected true or false, got {value!r}')
@@ -253,26 +276,6 @@ def _value(f: dataclasses.Field, value: Any, key: str):
             raise ConfigError(f'{key}: {value!r} is not one of {", ".join(choices)}')
         return value
     return _check_number(key, value, dict(f.metadata))
-
-
-_NESTED = {
-    c.__name__: c
-    for c in (
-        Geometry,
-        Material,
-        Fluid,
-        BitRock,
-        Contact,
-        Damping,
-        Modes,
-        Discretization,
-        Physics,
-        Operation,
-        TopDrive,
-        Integrator,
-        Uncertainty,
-    )
-}
 
 
 def _merge(base: dict, over: dict) -> dict:
@@ -361,8 +364,7 @@ def read_yaml(path: str | Path, what: str = 'config file', error: type = ConfigE
 
 def yaml_problem(exc: yaml.YAMLError) -> str:
     """A YAML error on one line: the problem and where (1-based line and column)."""
-    problem = getattr(exc, 'problem', None)
-    mark = getattr(exc, 'problem_mark', None)
+    problem, mark = getattr(exc, 'problem', None), getattr(exc, 'problem_mark', None)
     if problem and mark is not None:
         return f'{problem} at line {mark.line + 1}, column {mark.column + 1}'
     return ' '.join(str(exc).split())

@@ -98,3 +98,18 @@ integrator:                       # implicit Newmark with predictor and fixed po
 uncertainty:                      # nonparametric model of the bit-rock law
   delta: 0.0                      # dispersion of the random germ G, 0 <= delta < sqrt(3/7)
   seed: 0                         # seed of the germ draw
+
+sensors:                          # what a rig measures (rig/surface, rig/mwd; docs/rig.md)
+  noise:                          # standard deviations of Gaussian noise on rig/surface; 0 = exact
+    hook_load: 0.0                # N
+    surface_torque: 0.0           # N m
+    top_drive_speed: 0.0          # rad/s
+    block_position: 0.0           # m
+    bit_depth: 0.0                # m
+    hole_depth: 0.0               # m
+  seed: -1                        # seed of the noise; -1: the run's seed (same seed, same bits)
+  mwd:                            # mud-pulse telemetry of the downhole values (rig/mwd)
+    period: 15.0                  # s, one frame of 6 values x 12 bits + 16 sync bits = 88 bits
+                                  # at 6 bit/s (mud pulse: 1 to 12 bit/s) takes ~15 s
+    delay: 17.0                   # s, the frame's transmission (15 s), the pressure wave up
+                                  # 1600 m of mud (~1.2 s at ~1300 m/s) and decoding

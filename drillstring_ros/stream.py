@@ -4,11 +4,13 @@
 - ``RunInfo``: what a recording needs to know before the first sample.
 - ``Sink``: the protocol of a consumer of the stream: ``start(info)``, then
   ``write(sample, lateral)``, ``command(stamp, speed, accepted[, header])``,
-  ``wob_command(stamp, wob, accepted[, header])``, ``metrics(stamp, values)`` and
+  ``wob_command(stamp, wob, accepted[, header])``, ``block_command(stamp, velocity,
+  accepted[, header])``, ``metrics(stamp, values)`` and
   ``diagnostics(stamp, values)`` in any interleaving, and ``close()`` (idempotent). After
   ``start`` a sink never raises on I/O failure: it records the reason in ``error``, stops
   writing and keeps what it already wrote.
-- ``Published``, ``Command``, ``WobCommand``, ``Metrics``, ``Diagnostics``: the stream as values
+- ``Published``, ``Command``, ``WobCommand``, ``BlockCommand``, ``Metrics``, ``Diagnostics``: the
+  stream as values
   (``Event``), and ``play``.
 """
 
@@ -43,6 +45,11 @@ class Sample:
     contact: np.ndarray  # (n_nodes,) bool
     iterations: int  # fixed-point iterations of the last step
     stalled: bool = False  # bit held on the rock at ROP = 0: the law has no root with ROP > 0
+    block_position: float = 0.0  # m, travelling block below its start position (positive down)
+    block_velocity: float = 0.0  # m/s, positive lowering the string
+    bit_depth: float = 0.0  # m, measured depth of the bit along the string
+    hole_depth: float = 0.0  # m, measured depth of the hole bottom
+    layer: str = ''  # the formation layer the bit is in ('' without formation layers)
 
 
 DiagnosticValues = dict[str, float | str]
@@ -96,6 +103,10 @@ class Sink(Protocol):
 
     def wob_command(
         self, stamp: float, wob: float, accepted: bool, header: Header | None = None
+    ) -> None: ...
+
+    def block_command(
+        self, stamp: float, velocity: float, accepted: bool, header: Header | None = None
     ) -> None: ...
 
     def metrics(self, stamp: float, values: dict[str, float]) -> None: ...
@@ -164,6 +175,17 @@ class WobCommand:
     header: Header | None = None
 
 
+@dataclass(frozen=True)
+class BlockCommand:
+    """A travelling-block velocity command (m/s, positive lowers) received at simulation time
+    ``stamp`` (s), with the sender's ``header`` when it came from the graph."""
+
+    stamp: float
+    velocity: float
+    accepted: bool
+    header: Header | None = None
+
+
 def wob_accepted(wob: float, max_wob: float, buckling_wob: float) -> bool:
     """Whether a WOB setpoint (N) is taken: finite, within [0, max_wob] and below the helical
     buckling load ``buckling_wob`` (N)."""
@@ -199,7 +221,7 @@ class Diagnostics:
     values: DiagnosticValues
 
 
-Event = Published | Command | WobCommand | Metrics | Diagnostics
+Event = Published | Command | WobCommand | BlockCommand | Metrics | Diagnostics
 
 
 RUN = 256  # consecutive samples handed to a sink's write_many at most
@@ -237,6 +259,9 @@ def play(sinks: list, events: Iterable[Event]) -> int:
             elif isinstance(event, WobCommand):
                 extra = () if event.header is None else (event.header,)
                 sink.wob_command(event.stamp, event.wob, event.accepted, *extra)
+            elif isinstance(event, BlockCommand):
+                extra = () if event.header is None else (event.header,)
+                sink.block_command(event.stamp, event.velocity, event.accepted, *extra)
             elif isinstance(event, Metrics):
                 sink.metrics(event.stamp, event.values)
             elif isinstance(event, Diagnostics):

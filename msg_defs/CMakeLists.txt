@@ -8,8 +8,12 @@ find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/BitState.msg"
+  "msg/BlockCommand.msg"
+  "msg/DrawworksState.msg"
   "msg/LateralDisplacement.msg"
+  "msg/MwdReport.msg"
   "msg/StickSlipMetrics.msg"
+  "msg/SurfaceMeasurements.msg"
   "msg/TopDriveCommand.msg"
   "msg/TopDriveState.msg"
   "msg/WobCommand.msg"

@@ -12,6 +12,7 @@ import numpy as np
 
 from drillstring_ros.stream import (
     METRIC_FIELDS,
+    BlockCommand,
     Command,
     Diagnostics,
     Event,
@@ -38,7 +39,11 @@ def run_info(
     x = np.linspace(0.0, LENGTH, n_nodes)
     outer = np.where(x > LENGTH - 200.0, COLLAR_RADIUS, 0.0635)
     return RunInfo(
-        config={'uncertainty': {'delta': 0.0, 'seed': 0}, 'synthetic': True},
+        config={
+            'uncertainty': {'delta': 0.0, 'seed': 0},
+            'sensors': {'mwd': {'period': 1.0, 'delay': 0.5}},
+            'synthetic': True,
+        },
         seed=0,
         delta=0.0,
         realization=0,
@@ -85,8 +90,9 @@ def sample_at(t: float, info: RunInfo, setpoint: float) -> Sample:
 def stream(info: RunInfo, duration: float) -> Iterator[Event]:
     """Samples at ``info.publish_rate`` (lateral every publish_rate/lateral_rate samples),
     diagnostics and stick-slip metrics every simulated second and, at duration/2, two speed
-    commands (an accepted new setpoint and a rejected NaN) and two WOB commands (an accepted
-    150 kN and a rejected negative one)."""
+    commands (an accepted new setpoint and a rejected NaN), two WOB commands (an accepted
+    150 kN and a rejected negative one) and two block commands (an accepted 0.01 m/s and a
+    rejected infinite one). MWD: a report of each 1 s window, 0.5 s late."""
     n = int(round(duration * info.publish_rate))
     every = max(1, int(round(info.publish_rate / info.lateral_rate)))
     setpoint = TOP_SPEED
@@ -99,6 +105,8 @@ def stream(info: RunInfo, duration: float) -> Iterator[Event]:
             yield Command(t, float('nan'), False)
             yield WobCommand(t, 1.5e5, True, SENT_WOB)
             yield WobCommand(t, -1.0, False)
+            yield BlockCommand(t, 0.01, True, SENT_WOB)
+            yield BlockCommand(t, float('inf'), False)
         yield Published(sample_at(t, info, setpoint), k % every == 0)
         if k % int(round(info.publish_rate)) == 0:
             yield Metrics(t, {f: 0.5 + i + k / n for i, f in enumerate(METRIC_FIELDS)})

@@ -182,6 +182,9 @@ _BIT_STATE = Stamped(schemas.FRAME_BIT, 'ddddd?')
 _TOP_DRIVE_STATE = Stamped(schemas.FRAME_TOP_DRIVE, 'ddd')
 SETPOINT = Stamped(schemas.FRAME_TOP_DRIVE, 'd')  # top_drive/setpoint: speed (rad/s)
 _LATERAL = Lateral(schemas.FRAME_STRING)
+DRAWWORKS_STATE = Stamped(schemas.FRAME_DRAWWORKS, 'ddd')  # position, velocity, hook load
+SURFACE = Stamped(schemas.FRAME_RIG, 'dddddd')  # rig/surface: SurfaceMeasurements' fields
+MWD = Stamped(schemas.FRAME_BIT, 'dddddd')  # rig/mwd: MwdReport's fields
 
 
 def bit_state(ns: int, s: Sample) -> bytes:

@@ -29,6 +29,24 @@ MSG_TEXTS: dict[str, str] = {
         '# True while the bit is in contact with the hole bottom.\n'
         'bool on_bottom\n'
     ),
+    'drillstring_msgs/msg/BlockCommand': (
+        '# Travelling-block velocity command sent to the drill-string simulator'
+        ' (drawworks).\n'
+        'std_msgs/Header header\n'
+        '# Block velocity setpoint, m/s, positive lowers the string.\n'
+        'float64 velocity\n'
+    ),
+    'drillstring_msgs/msg/DrawworksState': (
+        '# State of the drawworks. header.stamp is simulation time.\n'
+        'std_msgs/Header header\n'
+        '# Travelling block position below its start position, m, positive down'
+        '.\n'
+        'float64 block_position\n'
+        '# Travelling block velocity, m/s, positive lowers the string.\n'
+        'float64 block_velocity\n'
+        '# Hook load: axial force carried by the hook, N, tension positive.\n'
+        'float64 hook_load\n'
+    ),
     'drillstring_msgs/msg/LateralDisplacement': (
         '# Lateral displacement of the string at the finite-element nodes. head'
         'er.stamp is simulation time.\n'
@@ -45,6 +63,23 @@ MSG_TEXTS: dict[str, str] = {
         '# True where the string touches the borehole wall (radial displacement'
         ' beyond the gap).\n'
         'bool[] contact\n'
+    ),
+    'drillstring_msgs/msg/MwdReport': (
+        '# Downhole values sent up by MWD mud-pulse telemetry. header.stamp is '
+        'the end of the measured\n'
+        '# window; the report is received a telemetry delay later.\n'
+        'std_msgs/Header header\n'
+        '# Length of the measured window, s.\n'
+        'float64 window\n'
+        '# Mean, minimum and maximum bit rotation speed over the window, rad/s.\n'
+        'float64 bit_speed_mean\n'
+        'float64 bit_speed_min\n'
+        'float64 bit_speed_max\n'
+        '# Mean weight on bit over the window, N, compressive positive.\n'
+        'float64 wob\n'
+        '# Mean torque on bit over the window, N m, positive opposes drilling r'
+        'otation.\n'
+        'float64 torque\n'
     ),
     'drillstring_msgs/msg/StickSlipMetrics': (
         '# Stick-slip metrics over a sliding window of samples. header.stamp is'
@@ -71,6 +106,27 @@ MSG_TEXTS: dict[str, str] = {
         'nite when the mean ROP\n'
         '# is not positive.\n'
         'float64 mse\n'
+    ),
+    'drillstring_msgs/msg/SurfaceMeasurements': (
+        "# What the rig's surface sensors read (with their noise). header.stamp"
+        ' is simulation time.\n'
+        'std_msgs/Header header\n'
+        '# Hook load from the drill-line tension, N, tension positive.\n'
+        'float64 hook_load\n'
+        '# Torque the top drive applies to the string, N m, positive in the dri'
+        'lling direction.\n'
+        'float64 surface_torque\n'
+        '# Top-drive rotation speed, rad/s, positive = drilling direction.\n'
+        'float64 top_drive_speed\n'
+        '# Travelling block position below its start position, m, positive down'
+        '.\n'
+        'float64 block_position\n'
+        '# Bit depth as the rig computes it: the string length plus the block t'
+        'ravel, m measured depth.\n'
+        'float64 bit_depth\n'
+        '# Hole depth as the rig computes it: the deepest bit depth reached, m '
+        'measured depth.\n'
+        'float64 hole_depth\n'
     ),
     'drillstring_msgs/msg/TopDriveCommand': (
         '# Top-drive speed setpoint sent to the drill-string simulator.\n'

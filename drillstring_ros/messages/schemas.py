@@ -87,6 +87,11 @@ SPEED_CMD = Topic('/top_drive/speed_cmd', 'drillstring_msgs/msg/TopDriveCommand'
 SETPOINT = Topic('/top_drive/setpoint', 'drillstring_msgs/msg/TopDriveCommand')
 WOB_CMD = Topic('/drawworks/wob_cmd', 'drillstring_msgs/msg/WobCommand')
 METRICS = Topic('/drillstring/metrics', 'drillstring_msgs/msg/StickSlipMetrics')
+# The rig's I/O: the block command, the drawworks' state, what the rig's sensors read.
+BLOCK_CMD = Topic('/drawworks/block_cmd', 'drillstring_msgs/msg/BlockCommand')
+DRAWWORKS_STATE = Topic('/drawworks/state', 'drillstring_msgs/msg/DrawworksState')
+SURFACE = Topic('/rig/surface', 'drillstring_msgs/msg/SurfaceMeasurements')
+MWD = Topic('/rig/mwd', 'drillstring_msgs/msg/MwdReport')
 CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', global_name=True)
 DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', global_name=True)
 # The standard views, latched (transient local): /tf_static once, the shape at the lateral rate.
@@ -100,6 +105,10 @@ TOPICS = (
     SETPOINT,
     WOB_CMD,
     METRICS,
+    BLOCK_CMD,
+    DRAWWORKS_STATE,
+    SURFACE,
+    MWD,
     CLOCK,
     DIAGNOSTICS,
     SHAPE,
@@ -147,7 +156,9 @@ FRAME_BIT = 'bit'
 FRAME_TOP_DRIVE = 'top_drive'
 FRAME_STRING = 'drillstring'
 FRAME_DRAWWORKS = 'drawworks'
+FRAME_RIG = 'rig'  # rig/surface: the rig's surface sensors
 # frame_id of a recorded command the node rejected (accepted ones carry FRAME_TOP_DRIVE).
 FRAME_REJECTED = 'top_drive/rejected'
-# frame_id of a recorded WOB command the node rejected (accepted ones carry FRAME_DRAWWORKS).
+# frame_id of a recorded WOB or block command the node rejected (accepted ones carry
+# FRAME_DRAWWORKS).
 FRAME_WOB_REJECTED = 'drawworks/rejected'

@@ -92,6 +92,11 @@ class ThreadedSink:
     ) -> None:
         self._put(self.sink.wob_command, (stamp, wob, accepted, header))
 
+    def block_command(
+        self, stamp: float, velocity: float, accepted: bool, header: Header | None = None
+    ) -> None:
+        self._put(self.sink.block_command, (stamp, velocity, accepted, header))
+
     def metrics(self, stamp: float, values: dict[str, float]) -> None:
         self._put(self.sink.metrics, (stamp, values))
 

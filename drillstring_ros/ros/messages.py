@@ -7,8 +7,11 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from drillstring_msgs.msg import (
     BitState,
+    DrawworksState,
     LateralDisplacement,
+    MwdReport,
     StickSlipMetrics,
+    SurfaceMeasurements,
     TopDriveCommand,
     TopDriveState,
 )
@@ -18,6 +21,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from drillstring_ros.analysis.metrics import StickSlipMetrics as Figures
 from drillstring_ros.messages import cdr, schemas
+from drillstring_ros.messages.sensors import RigTopics
 from drillstring_ros.ros.clock_guard import ClockGuard
 from drillstring_ros.runtime.diagnostics import Status
 from drillstring_ros.stream import Sample
@@ -61,6 +65,15 @@ class Publishers:
         self._name = node.get_fully_qualified_name()
         self._clock_topic = node.resolve_topic_name(schemas.CLOCK.node_name)
         self._setpoint: float | None = None
+        self.rig_topics: RigTopics | None = None  # set by the node once its run is known
+        self.rig = {
+            topic.name: node.create_publisher(msgtype, topic.node_name, qos)
+            for topic, msgtype in (
+                (schemas.DRAWWORKS_STATE, DrawworksState),
+                (schemas.SURFACE, SurfaceMeasurements),
+                (schemas.MWD, MwdReport),
+            )
+        }
 
     def topic_names(self) -> dict[str, str]:
         """The canonical name of each published topic -> its resolved name on the graph."""
@@ -72,13 +85,15 @@ class Publishers:
             (schemas.DIAGNOSTICS, self.diagnostics),
         )
         names = {topic.name: publisher.topic_name for topic, publisher in topics}
+        names |= {name: publisher.topic_name for name, publisher in self.rig.items()}
         return names | {schemas.CLOCK.name: self._clock_topic}
 
     def sample(self, sample: Sample, lateral: bool, node_positions: np.ndarray) -> int:
         """bit/state, top_drive/state, /clock (when on), top_drive/setpoint when the
-        setpoint changed and, with ``lateral``, the profile at ``node_positions`` (m from the
-        top); returns their stamp (ns). The messages go out as CDR (:mod:`~drillstring_ros.
-        recorders.cdr`, the bytes the MCAP recorder writes): rclpy converts no field."""
+        setpoint changed, with ``lateral`` the profile at ``node_positions`` (m from the top)
+        and the rig's topics (``rig_topics``); returns their stamp (ns). The messages go out
+        as CDR (:mod:`~drillstring_ros.messages.cdr`, the bytes the MCAP recorder writes):
+        rclpy converts no field."""
         ns = self.origin + round(sample.time * 1e9)
         if self.clock.on:
             self.clock.publish(cdr.clock(ns))
@@ -89,6 +104,9 @@ class Publishers:
             self.setpoint.publish(cdr.SETPOINT.encode(ns, self._setpoint))
         if lateral:
             self.lateral.publish(cdr.lateral(ns, node_positions, sample))
+        if self.rig_topics is not None:
+            for topic, data in self.rig_topics.messages(ns, sample):
+                self.rig[topic.name].publish(data)
         return ns
 
     def report(self, t: float, statuses: list[Status]) -> None:
@@ -116,6 +134,7 @@ class Publishers:
             self.lateral,
             self.clock,
             self.diagnostics,
+            *self.rig.values(),
         )
         for publisher in publishers:
             publisher.wait_for_all_acked(Duration(seconds=timeout))

@@ -8,7 +8,15 @@ import threading
 import synthetic as syn
 
 from drillstring_ros.recorders.threaded import ThreadedSink, lag_text
-from drillstring_ros.stream import Command, Diagnostics, Metrics, Published, WobCommand, play
+from drillstring_ros.stream import (
+    BlockCommand,
+    Command,
+    Diagnostics,
+    Metrics,
+    Published,
+    WobCommand,
+    play,
+)
 
 
 class Recording:
@@ -40,6 +48,9 @@ class Recording:
     def wob_command(self, stamp, wob, accepted, header=None) -> None:
         self.calls.append(('wob_command', stamp, wob, accepted))
 
+    def block_command(self, stamp, velocity, accepted, header=None) -> None:
+        self.calls.append(('block_command', stamp, velocity, accepted))
+
     def metrics(self, stamp, values) -> None:
         self.calls.append(('metrics', stamp, values['severity']))
 
@@ -59,6 +70,8 @@ def expected_calls(events) -> list[tuple]:
             calls.append(('command', e.stamp, e.speed, e.accepted))
         elif isinstance(e, WobCommand):
             calls.append(('wob_command', e.stamp, e.wob, e.accepted))
+        elif isinstance(e, BlockCommand):
+            calls.append(('block_command', e.stamp, e.velocity, e.accepted))
         elif isinstance(e, Metrics):
             calls.append(('metrics', e.stamp, e.values['severity']))
         else:

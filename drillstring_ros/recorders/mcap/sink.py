@@ -34,6 +34,7 @@ from mcap_ros2._dynamic import serialize_dynamic
 
 from drillstring_ros.messages import cdr, views
 from drillstring_ros.messages import schemas as sc
+from drillstring_ros.messages.sensors import RigTopics
 from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.recorders.mcap.index import PackedChunkIndexes
 from drillstring_ros.recorders.mcap.writer import ChunkWriter
@@ -116,6 +117,7 @@ class McapSink(GuardedSink):
         self._setpoint: float | None = None
         self._info: RunInfo | None = None
         self._markers: cdr.Markers | None = None
+        self._rig: RigTopics | None = None
 
     @property
     def counts(self) -> dict[str, int]:
@@ -136,6 +138,7 @@ class McapSink(GuardedSink):
     def _start(self, info: RunInfo) -> None:
         self._info = info
         self._markers = cdr.Markers(info.node_x, info.borehole_radius)
+        self._rig = RigTopics.of_run(info)
         self.output.truncate()
         self._file = os.fdopen(os.dup(self.output.fd), 'wb')  # closed in close()
         self._writer = ChunkWriter(self._file, self.chunk_size, 'zstd')
@@ -160,7 +163,8 @@ class McapSink(GuardedSink):
 
     @guarded
     def write(self, sample: Sample, lateral: bool) -> None:
-        """Record one published sample: bit and top-drive state (+ lateral, clock, setpoint)."""
+        """Record one published sample: bit and top-drive state (+ lateral, setpoint), the
+        rig's topics and the clock."""
         ns = self._ns(sample.time)
         self._put(sc.BIT_STATE, ns, cdr.bit_state(ns, sample))
         self._put(sc.TOP_DRIVE_STATE, ns, cdr.top_drive_state(ns, sample))
@@ -172,6 +176,8 @@ class McapSink(GuardedSink):
         if self._setpoint != sample.top_setpoint:
             self._setpoint = float(sample.top_setpoint)
             self._put(sc.SETPOINT, ns, cdr.SETPOINT.encode(ns, self._setpoint))
+        for topic, data in self._rig.messages(ns, sample):
+            self._put(topic, ns, data)
         if self.clock:
             self._put(sc.CLOCK, ns, cdr.clock(ns))
 
@@ -197,6 +203,16 @@ class McapSink(GuardedSink):
         ns = self._ns(stamp)
         frame = sc.FRAME_DRAWWORKS if accepted else sc.FRAME_WOB_REJECTED
         self._encode(sc.WOB_CMD, ns, {'header': sent_header(ns, frame, header), 'wob': float(wob)})
+
+    @guarded
+    def block_command(
+        self, stamp: float, velocity: float, accepted: bool, header: Header | None = None
+    ) -> None:
+        """Record a block velocity command (m/s) as :meth:`wob_command` records a WOB."""
+        ns = self._ns(stamp)
+        frame = sc.FRAME_DRAWWORKS if accepted else sc.FRAME_WOB_REJECTED
+        message = {'header': sent_header(ns, frame, header), 'velocity': float(velocity)}
+        self._encode(sc.BLOCK_CMD, ns, message)
 
     @guarded
     def metrics(self, stamp: float, values: dict[str, float]) -> None:

@@ -1,7 +1,8 @@
 """An MCAP recording back into the sink stream (RunInfo + events), for ``drillstring replay``.
 
 Messages are decoded by ``mcap_ros2`` from the schemas in the file. Messages sharing a stamp
-form one sample (bit/state + top_drive/state, with drillstring/lateral when present). A file
+form one sample (bit/state + top_drive/state, with drillstring/lateral and drawworks/state when
+present). A file
 without summary (a killed recorder) is read sequentially up to its last complete record.
 Recordings made by other tools (``ros2 bag record``) work too: without our metadata record the
 geometry comes from the default configuration and the node positions from the first lateral
@@ -24,6 +25,7 @@ from drillstring_ros.messages import schemas as sc
 from drillstring_ros.recorders.mcap.sink import METADATA_NAME, run_info_from_metadata
 from drillstring_ros.stream import (
     METRIC_FIELDS,
+    BlockCommand,
     Command,
     Diagnostics,
     Event,
@@ -38,6 +40,12 @@ from drillstring_ros.stream import (
 )
 from drillstring_ros.version import __version__
 
+SAMPLE_TOPICS = (
+    sc.BIT_STATE.name,
+    sc.TOP_DRIVE_STATE.name,
+    sc.LATERAL.name,
+    sc.DRAWWORKS_STATE.name,
+)
 # What reading into the cut-off tail of a file without summary raises.
 TRUNCATION = (McapError, EOFError, struct.error, ValueError)
 
@@ -136,9 +144,11 @@ class McapSource:
         def flush() -> Iterator[Event]:
             bit, top = group.get(sc.BIT_STATE.name), group.get(sc.TOP_DRIVE_STATE.name)
             lateral = group.get(sc.LATERAL.name)
+            drawworks = group.get(sc.DRAWWORKS_STATE.name)
             if bit is not None and top is not None:
                 yield Published(
-                    sample(group_ns, bit, top, lateral, setpoint, zeros), lateral is not None
+                    sample(group_ns, (bit, top, lateral), setpoint, zeros, drawworks),
+                    lateral is not None,
                 )
 
         operation = self.info.config.get('operation', {})
@@ -169,11 +179,16 @@ class McapSource:
                 )
                 sent = Header(msg.header.stamp.sec, msg.header.stamp.nanosec, frame)
                 yield WobCommand(ns * 1e-9, wob, accepted, sent)
+            elif topic == sc.BLOCK_CMD.name:
+                frame = msg.header.frame_id
+                sent = Header(msg.header.stamp.sec, msg.header.stamp.nanosec, frame)
+                accepted = frame != sc.FRAME_WOB_REJECTED
+                yield BlockCommand(ns * 1e-9, float(msg.velocity), accepted, sent)
             elif topic == sc.METRICS.name:
                 yield Metrics(ns * 1e-9, {k: float(getattr(msg, k)) for k in METRIC_FIELDS})
             elif topic == sc.DIAGNOSTICS.name:
                 yield Diagnostics(ns * 1e-9, flat_diagnostics(msg))
-            elif topic in (sc.BIT_STATE.name, sc.TOP_DRIVE_STATE.name, sc.LATERAL.name):
+            elif topic in SAMPLE_TOPICS:
                 group[topic] = msg
         if group_ns is not None:
             yield from flush()
@@ -193,8 +208,11 @@ def flat_diagnostics(msg) -> dict[str, float | str]:
     return values
 
 
-def sample(ns: int, bit, top, lateral, setpoint: float, zeros: np.ndarray) -> Sample:
-    """A Sample from the messages of one stamp (lateral fields zero without a lateral)."""
+def sample(ns: int, states: tuple, setpoint: float, zeros: np.ndarray, drawworks=None) -> Sample:
+    """A Sample from the messages of one stamp: ``states`` bit/state, top_drive/state and
+    drillstring/lateral (lateral fields zero without one), the block's from drawworks/state
+    (zero without one)."""
+    bit, top, lateral = states
     if lateral is not None:
         y, z = np.array(lateral.y, dtype=float), np.array(lateral.z, dtype=float)
         radial, contact = np.array(lateral.radial, dtype=float), np.array(lateral.contact, bool)
@@ -218,6 +236,8 @@ def sample(ns: int, bit, top, lateral, setpoint: float, zeros: np.ndarray) -> Sa
         radial=radial,
         contact=contact,
         iterations=0,
+        block_position=0.0 if drawworks is None else float(drawworks.block_position),
+        block_velocity=0.0 if drawworks is None else float(drawworks.block_velocity),
     )
 
 

@@ -3,7 +3,8 @@
 rerun's Python SDK converts one tensor at a time (its tensor batches hold one tensor), so a bar
 chart per lateral sample was one ``log`` call each, the recorder's largest cost per sample.
 :func:`tensor_column` builds the arrow array of many equal-length 1-D float64 tensors at once,
-in the layout rerun's own conversion gives (the tests compare them).
+in the layout rerun's own conversion gives (the tests compare them). The time columns are
+simulation time as exact ns durations.
 """
 
 from __future__ import annotations
@@ -52,3 +53,13 @@ def tensor_column(rr, rows: np.ndarray, kind: pa.DataType | None = None) -> pa.A
     ]
     buffer = pa.Array.from_buffers(union, n, buffers, children=children)
     return pa.StructArray.from_arrays([shape, names, buffer], fields=list(kind))
+
+
+def duration_ns(times: np.ndarray) -> np.ndarray:
+    """Simulation times (s) as exact ns durations, rounded as :func:`sim_duration`."""
+    return np.rint(np.asarray(times) * 1e9).astype(np.int64).astype('timedelta64[ns]')
+
+
+def sim_duration(t: float) -> np.timedelta64:
+    """Simulation time (s) as an exact ns duration, rounded as the MCAP stamps are."""
+    return np.timedelta64(round(float(t) * 1e9), 'ns')

@@ -30,7 +30,8 @@ def borehole_lines(rr, info: RunInfo, exaggeration: float, rings: int = 9, sides
 
 
 def default_blueprint(rrb, exaggeration: float):
-    """Plots on the left, the 3D string, the profile along the string and events on the right."""
+    """Plots on the left (the rig's sensors and MWD points with the truth), the 3D string, the
+    profile along the string and events on the right."""
 
     def plot(name: str, *entities: str):
         return rrb.TimeSeriesView(name=name, origin='/', contents=list(entities))
@@ -42,11 +43,16 @@ def default_blueprint(rrb, exaggeration: float):
             'top_drive/speed',
             'top_drive/setpoint',
             'top_drive/command',
+            'rig/mwd/bit_speed_mean',
+            'rig/mwd/bit_speed_min',
+            'rig/mwd/bit_speed_max',
         ),
         plot('ROP (m/s)', 'bit/rop'),
-        plot('WOB (N)', 'bit/wob', 'metrics/mean_wob', 'drawworks/command'),
-        plot('Torques (N m)', 'bit/tob', 'top_drive/torque'),
-        plot('Hook load (N)', 'top_drive/hook_load'),
+        plot('WOB (N)', 'bit/wob', 'metrics/mean_wob', 'drawworks/command', 'rig/mwd/wob'),
+        plot('Torques (N m)', 'bit/tob', 'top_drive/torque', 'rig/mwd/torque'),
+        plot('Hook load (N)', 'top_drive/hook_load', 'rig/hook_load'),
+        plot('Block (m)', 'drawworks/block_position', 'rig/block_position'),
+        plot('Depths (m)', 'rig/bit_depth', 'rig/hole_depth'),
         plot(
             'Stick-slip (severity, stall fraction)',
             'metrics/severity',

@@ -17,7 +17,8 @@ until ``close()``: ``open()`` claims it, ``start`` writes the recording (see
 so a failed start leaves no buffered data behind (rerun warns when it drops such data).
 
 Entities (see docs/recordings.md): ``bit/{speed,rop,wob,tob,depth}``,
-``top_drive/{speed,setpoint,torque,hook_load,command}``, ``drawworks/command``,
+``top_drive/{speed,setpoint,torque,hook_load,command}``, ``drawworks/{command,block_command}``,
+``rig/...`` and ``rig/mwd/...`` (:mod:`~drillstring_ros.recorders.rerun.rig`),
 ``metrics/{severity,stall_fraction,mean_rop,mean_wob,mean_surface_torque,mse,window}``,
 ``lateral/{radial,gap,max_radial,contacts}``, ``scene/{string,contacts,borehole}`` (3D,
 lateral scale exaggerated by ``exaggeration``), ``events/{contact,commands}`` and
@@ -36,13 +37,20 @@ import numpy as np
 
 from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.recorders.output import OutputFile
-from drillstring_ros.recorders.rerun.columns import ArrowBatch, tensor_column, tensor_type
+from drillstring_ros.recorders.rerun.columns import (
+    ArrowBatch,
+    duration_ns,
+    sim_duration,
+    tensor_column,
+    tensor_type,
+)
 from drillstring_ros.recorders.rerun.layout import (
     borehole_lines,
     default_blueprint,
     exaggeration_for,
 )
 from drillstring_ros.recorders.rerun.loader import import_rerun
+from drillstring_ros.recorders.rerun.rig import RigSeries
 from drillstring_ros.recorders.rerun.viewer import spawn_viewer
 from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample, diagnostic_number
 
@@ -137,6 +145,7 @@ class RerunSink(GuardedSink):
         self._last_send = 0.0
         self._contact: np.ndarray | None = None
         self._x = np.zeros(0)
+        self._rig: RigSeries | None = None
 
     # --- sink protocol ---------------------------------------------------------------------
     def start(self, info: RunInfo) -> None:
@@ -158,6 +167,7 @@ class RerunSink(GuardedSink):
         self._tensor = tensor_type(rr)
         self._x = np.asarray(info.node_x, dtype=float)
         self.exaggeration = exaggeration_for(info)
+        self._rig = RigSeries(info)
         batcher = rr.ChunkBatcherConfig(flush_tick=self.flush_interval, flush_num_bytes=8 << 20)
         rec = rr.RecordingStream(
             APPLICATION_ID,
@@ -190,6 +200,7 @@ class RerunSink(GuardedSink):
 
     def _write(self, items: list[tuple[Sample, bool]]) -> None:
         self._rows.extend(_ROW(sample) for sample, _ in items)
+        self._rig.add([sample for sample, _ in items])
         for sample, lateral in items:
             if lateral:
                 self._log_lateral(sample)
@@ -207,6 +218,15 @@ class RerunSink(GuardedSink):
     ) -> None:
         """As :meth:`command`, on ``drawworks/command``."""
         self._command(stamp, 'drawworks/command', 'WOB setpoint', wob, 'N', accepted)
+
+    @guarded
+    def block_command(
+        self, stamp: float, velocity: float, accepted: bool, header: Header | None = None
+    ) -> None:
+        """As :meth:`command`, on ``drawworks/block_command``."""
+        self._command(
+            stamp, 'drawworks/block_command', 'block velocity', velocity, 'm/s', accepted
+        )
 
     @guarded
     def metrics(self, stamp: float, values: dict[str, float]) -> None:
@@ -265,6 +285,8 @@ class RerunSink(GuardedSink):
             rr.SeriesPoints(names='accepted command (rad/s)', colors=[(20, 20, 20)]),
             static=True,
         )
+        for entity, style in self._rig.styles(rr):
+            self._log(entity, style, static=True)
         self._log('lateral/gap', rr.BarChart(np.asarray(info.gap), abscissa=self._x), static=True)
         self._log('scene', rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         self._log('scene/borehole', borehole_lines(rr, info, self.exaggeration), static=True)
@@ -311,6 +333,8 @@ class RerunSink(GuardedSink):
                 f'metrics/{key}', rr.TimeColumn(TIMELINE, duration=stamps), len(rows), scalars
             )
         self._metrics.clear()
+        for entity, times, rows, columns in self._rig.columns(rr):
+            self._send_columns(entity, times, rows, columns)
         self._last_send = time.monotonic()
 
     def _send_scene(self, times) -> None:
@@ -366,16 +390,6 @@ _UNSAFE = re.compile(r'[^A-Za-z0-9_./-]')  # entity-path characters rerun takes 
 
 
 _ROW = operator.attrgetter('time', *(attr for attr, _, _ in SERIES.values()))
-
-
-def duration_ns(times: np.ndarray) -> np.ndarray:
-    """Simulation times (s) as exact ns durations, rounded as :func:`sim_duration`."""
-    return np.rint(times * 1e9).astype(np.int64).astype('timedelta64[ns]')
-
-
-def sim_duration(t: float) -> np.timedelta64:
-    """Simulation time (s) as an exact ns duration, rounded as the MCAP stamps are."""
-    return np.timedelta64(round(float(t) * 1e9), 'ns')
 
 
 def contact_text(x: np.ndarray, contact: np.ndarray) -> str:

@@ -112,6 +112,10 @@ def test_rosbags_reads_every_message(tmp_path):
         '/top_drive/speed_cmd': 2,
         '/top_drive/setpoint': 2,
         '/drawworks/wob_cmd': 2,
+        '/drawworks/block_cmd': 2,
+        '/drawworks/state': n,
+        '/rig/surface': n,
+        '/rig/mwd': int(DURATION) - 1,  # 1 s windows, 0.5 s late: the last is not yet received
         '/drillstring/metrics': int(DURATION),
         '/diagnostics': int(DURATION),
         '/drillstring/shape': n_lat,
@@ -130,10 +134,12 @@ def test_rosbags_reads_every_message(tmp_path):
         times = np.array([t for t, _ in items])
         assert np.all(np.diff(times) >= 0), topic
         for t, msg in items:
-            if topic == '/drawworks/wob_cmd' and msg.header.frame_id == syn.SENT_WOB.frame_id:
+            sent = topic in ('/drawworks/wob_cmd', '/drawworks/block_cmd')
+            if sent and msg.header.frame_id == syn.SENT_WOB.frame_id:
                 continue  # the sender's stamp
             stamp = stamp_of(topic, msg)
-            assert stamp.sec * 10**9 + stamp.nanosec == t, topic
+            late = 500_000_000 if topic == '/rig/mwd' else 0  # received 0.5 s after the window
+            assert stamp.sec * 10**9 + stamp.nanosec + late == t, topic
     bits = by_topic['/bit/state']
     assert np.all(np.diff([t for t, _ in bits]) > 0)
     for (t, msg), event in zip(bits, samples, strict=True):
@@ -513,13 +519,15 @@ def test_close_requested_inside_a_write_runs_after_it(tmp_path):
             '/tf_static',
             '/bit/state',
             '/top_drive/state',
+            '/drawworks/state',
+            '/rig/surface',
             '/drillstring/lateral',
             '/drillstring/shape',
             '/top_drive/setpoint',
             '/clock',
         ]
     )
-    assert len(messages) == 7
+    assert len(messages) == 9
 
 
 def string_markers(stamp, sample, node_x: np.ndarray, borehole_radius: float):

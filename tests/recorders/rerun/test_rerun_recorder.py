@@ -19,6 +19,7 @@ rr = pytest.importorskip('rerun')
 import synthetic as syn  # noqa: E402
 
 from drillstring_ros.recorders.rerun.layout import exaggeration_for, nice_factor  # noqa: E402
+from drillstring_ros.recorders.rerun.rig import BLOCK, MWD_SERIES, SURFACE_SERIES  # noqa: E402
 from drillstring_ros.recorders.rerun.sink import (  # noqa: E402
     LATERAL_SERIES,
     METRIC_SERIES,
@@ -79,8 +80,13 @@ def expected_rows(events) -> Counter:
                 changes += 1
             previous = e.sample.contact
     rows['/events/contact'] = changes
-    rows['/events/commands'] = 4
+    rows['/events/commands'] = 6
     rows['/top_drive/command'] = rows['/drawworks/command'] = 1
+    rows['/drawworks/block_command'] = 1
+    for entity in [*SURFACE_SERIES, BLOCK]:
+        rows[f'/{entity}'] = n
+    for entity in MWD_SERIES:  # 1 s windows received 0.5 s late: the last is not yet received
+        rows[f'/{entity}'] = int(DURATION) - 1
     for entity in METRIC_SERIES:
         rows[f'/{entity}'] = int(DURATION)
     keys = ['real_time_factor', 'iterations', 'rejected_commands', 'logging', 'paused']

@@ -27,7 +27,7 @@ import traceback
 from typing import Any, NoReturn
 
 import rclpy
-from drillstring_msgs.msg import TopDriveCommand, WobCommand
+from drillstring_msgs.msg import BlockCommand, TopDriveCommand, WobCommand
 from drillstring_msgs.srv import Step
 from rclpy.callback_groups import CallbackGroup, MutuallyExclusiveCallbackGroup
 from rclpy.executors import SingleThreadedExecutor
@@ -40,6 +40,7 @@ from drillstring_ros.dynamics.evolve import run_info, single_thread_blas
 from drillstring_ros.dynamics.kernel_cache import compile_if_uncached
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.messages import schemas
+from drillstring_ros.messages.sensors import RigTopics
 from drillstring_ros.recorders.output import exit_code
 from drillstring_ros.recorders.sinks import SinkError, open_sinks
 from drillstring_ros.ros.intake import Intake
@@ -112,10 +113,14 @@ class SimNode(Node):
         wobs = self.intake.subscribe(
             WobCommand, schemas.WOB_CMD.node_name, self._on_wob_command, reliable(DEPTH)
         )
+        blocks = self.intake.subscribe(
+            BlockCommand, schemas.BLOCK_CMD.node_name, self._on_block_command, reliable(DEPTH)
+        )
         metrics = MetricsPublisher(self, origin)
         names = self._out.topic_names() | self._views.topic_names()
         names[schemas.SPEED_CMD.name] = commands.topic_name
         names[schemas.WOB_CMD.name] = wobs.topic_name
+        names[schemas.BLOCK_CMD.name] = blocks.topic_name
         names[schemas.METRICS.name] = metrics.publisher.topic_name
         info = dataclasses.replace(
             run_info(sim, values['publish_rate'], values['lateral_rate']),
@@ -124,6 +129,7 @@ class SimNode(Node):
             stamp_origin=origin,
             unpublished=self._views.unpublished,
         )
+        self._out.rig_topics = RigTopics.of_run(info)
         try:
             sinks = open_sinks(
                 info,
@@ -176,6 +182,9 @@ class SimNode(Node):
 
     def _on_wob_command(self, msg: WobCommand) -> None:
         self._loop.testbed.wob_command(msg.wob, received(msg.header))
+
+    def _on_block_command(self, msg: BlockCommand) -> None:
+        self._loop.testbed.block.command(msg.velocity, received(msg.header))
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response):
         pending = self._loop.request_reset()

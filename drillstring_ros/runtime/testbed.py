@@ -4,9 +4,11 @@ Top-drive speed setpoints (``speed_command``) are checked at arrival and taken b
 thread before the next control period. WOB setpoints received by the callbacks
 (``wob_command``) are queued with the node time of their arrival; before the next control
 period the stepping thread hands them, in order, to ``Simulator.set_wob_setpoint``
-(``before_period``), which accepts or refuses them: counted, recorded as received and, when
-refused, warned about (throttled). Every published sample feeds a sliding window of stick-slip
-metrics (``after_samples``), reported every ``METRICS_PERIOD`` s of simulated time after the
+(``before_period``; the block commands too, :mod:`~drillstring_ros.runtime.rig_commands`),
+which accepts or refuses them (under ``hoisting.model block`` every WOB setpoint is refused):
+counted, recorded as received and, when refused, warned about (throttled). Every published
+sample feeds a sliding window of stick-slip metrics (``after_samples``), reported every
+``METRICS_PERIOD`` s of simulated time after the
 first sample of a stream (``restart``: at the start, after a reset and a change of rate).
 """
 
@@ -18,6 +20,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from drillstring_ros.analysis.metrics import PeriodicMetrics, StickSlipMetrics
+from drillstring_ros.runtime.rig_commands import BlockIntake, wob_refusal
 from drillstring_ros.stream import Command, Header, Metrics, Sample, WobCommand, command_accepted
 
 if TYPE_CHECKING:
@@ -38,6 +41,7 @@ class Testbed:
         self.publish_metrics = publish_metrics
         self._wobs: collections.deque[tuple[float, float, Header | None]] = collections.deque()
         self._metrics: PeriodicMetrics | None = None
+        self.block = BlockIntake(loop)
 
     def speed_command(self, speed: float, header: Header | None = None) -> None:
         """A top-drive setpoint (rad/s): accepted when finite and within [0, max_top_speed];
@@ -66,12 +70,15 @@ class Testbed:
             self._wobs.append((self.loop._stats.node_time, wob, header))
 
     def before_period(self) -> None:
-        """Hand the queued WOB commands to the simulator (the stepping thread)."""
+        """Hand the queued WOB and block commands to the simulator (the stepping thread)."""
         loop = self.loop
+        self.block.before_period()
         with loop._lock:
             wobs = [self._wobs.popleft() for _ in range(len(self._wobs))]
         for stamp, wob, header in wobs:
             try:
+                if (refusal := wob_refusal(loop.config)) is not None:
+                    raise ValueError(refusal)
                 loop.sim.set_wob_setpoint(wob)
                 ok, reason = True, ''
             except ValueError as exc:

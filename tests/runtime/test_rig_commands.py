@@ -13,6 +13,7 @@ import types
 
 from test_stepping_loop import Run
 
+from drillstring_ros.runtime import testbed as bed
 from drillstring_ros.runtime.accounting import Throttle
 from drillstring_ros.runtime.rig_commands import (
     BLOCK_UNDER_HOOK_LOAD,
@@ -20,7 +21,6 @@ from drillstring_ros.runtime.rig_commands import (
     BlockIntake,
     hoisting_model,
 )
-from drillstring_ros.runtime import testbed as bed
 from drillstring_ros.stream import BlockCommand, WobCommand
 
 

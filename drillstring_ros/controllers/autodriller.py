@@ -22,9 +22,9 @@ With the line and string as one axial spring of stiffness ``k`` (N/m) and a bit 
 
 a second-order response without zero of natural frequency ``sqrt(k ki)`` and damping
 ``k (kp + c) / (2 sqrt(k ki))``: :func:`tuned_gains` places them. The Tucker-Wang law
-drilling at speed ``w`` gives ``c = a2`` (its forward form ``rop = a2 WOB - a1 + a3 w`` once ``w`` is well above the
-regularization) and a torque on bit rising by ``a4 a2 / w`` (m) per newton of WOB: in torque
-mode the gains are divided by it (:func:`tuned_settings`).
+drilling at speed ``w`` gives ``c = a2`` (its forward form ``rop = a2 WOB - a1 + a3 w`` once
+``w`` is well above the regularization) and a torque on bit rising by ``a4 a2 / w`` (m) per
+newton of WOB: in torque mode the gains are divided by it (:func:`tuned_settings`).
 """
 
 from __future__ import annotations

@@ -43,7 +43,10 @@ setup(
         (f'share/{PACKAGE}', ['package.xml', 'layouts/foxglove_layout.json']),
         (f'share/{PACKAGE}/config', sorted(glob(f'{PACKAGE}/params/*.yaml'))),
         (f'share/{PACKAGE}/launch', sorted(glob('launch/*.launch.py'))),
-        (f'lib/{PACKAGE}', ['scripts/sim', 'scripts/driller', 'scripts/softtorque']),
+        (
+            f'lib/{PACKAGE}',
+            ['scripts/sim', 'scripts/driller', 'scripts/softtorque', 'scripts/autodriller'],
+        ),
     ],
     zip_safe=False,
     entry_points={
@@ -52,6 +55,7 @@ setup(
             'drillstring-sim = drillstring_ros.ros.node:main',
             'drillstring-driller = drillstring_ros.ros.driller:main',
             'drillstring-softtorque = drillstring_ros.ros.softtorque:main',
+            'drillstring-autodriller = drillstring_ros.ros.autodriller:main',
         ],
     },
 )

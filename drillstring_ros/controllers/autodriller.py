@@ -86,6 +86,15 @@ def axial_stiffness(config: Config, line_stiffness: float = math.inf) -> float:
     return 1.0 / compliance
 
 
+def line_stiffness(config: Config) -> float:
+    """The drill line's axial stiffness (N/m): ``hoisting.line_stiffness`` under the block
+    model, infinite under the paper's commanded hook load (or without a hoisting section)."""
+    hoisting = getattr(config, 'hoisting', None)
+    if hoisting is None or hoisting.model != 'block':
+        return math.inf
+    return hoisting.line_stiffness
+
+
 def tuned_gains(
     stiffness: float, rop_gain: float, bandwidth: float = BANDWIDTH, damping: float = DAMPING
 ) -> tuple[float, float]:

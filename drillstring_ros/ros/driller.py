@@ -6,12 +6,14 @@ The schedule is a YAML file (times in s of simulated time, speeds in rad/s, WOB 
       - {time: 0.0, top_speed: 5.215, wob: 100.0e+3}
       - {time: 30.0, wob: 150.0e+3, ramp: 10.0}    # 100 -> 150 kN over 30..40 s
       - {time: 60.0, top_speed: 8.0}               # a step at 60 s
+      - {time: 90.0, block_velocity: -0.05}        # m/s, positive lowers: pick up
 
 A step sets the quantities it names at ``time``; with ``ramp`` (s) they move linearly from
 their value at ``time`` to the new one over ``ramp`` s. A quantity is commanded from the first
 step that names it on. On every ``top_drive/state`` message the node publishes the schedule's
 values at the message's stamp on ``top_drive/speed_cmd`` (TopDriveCommand) and
-``drawworks/wob_cmd`` (WobCommand), stamped with the state's stamp.
+``drawworks/wob_cmd`` (WobCommand) and ``drawworks/block_cmd`` (BlockCommand, m/s, positive
+lowers; the one quantity that may be negative), stamped with the state's stamp.
 
 Parameters: ``schedule`` (path of the YAML file, required).
 """
@@ -23,7 +25,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from drillstring_msgs.msg import TopDriveCommand, TopDriveState, WobCommand
+from drillstring_msgs.msg import BlockCommand, TopDriveCommand, TopDriveState, WobCommand
 from rclpy.node import Node
 
 from drillstring_ros.config import read_yaml
@@ -31,7 +33,8 @@ from drillstring_ros.messages import schemas
 from drillstring_ros.ros.controller import StartupError, command_qos, run_node, seconds
 
 NODE_NAME = 'driller'
-QUANTITIES = ('top_speed', 'wob')
+QUANTITIES = ('top_speed', 'wob', 'block_velocity')
+SIGNED = ('block_velocity',)  # quantities that may be negative
 STEP_KEYS = ('time', 'ramp', *QUANTITIES)
 
 
@@ -71,11 +74,13 @@ class Profile:
 
 @dataclass
 class Schedule:
-    """The profiles of a schedule: ``top_speed`` (rad/s) and ``wob`` (N) against time (s)."""
+    """The profiles of a schedule: ``top_speed`` (rad/s), ``wob`` (N) and ``block_velocity``
+    (m/s) against time (s)."""
 
     top_speed: Profile
     wob: Profile
     steps: int
+    block_velocity: Profile
 
     def at(self, t: float) -> dict[str, float]:
         """The quantities commanded at ``t`` (s): those already named by a step."""
@@ -91,7 +96,7 @@ def _number(step: dict, key: str, where: str) -> float:
     value = step[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ScheduleError(f'{where}.{key}: expected a number, got {value!r}')
-    if not math.isfinite(value) or value < 0.0:
+    if not math.isfinite(value) or (value < 0.0 and key not in SIGNED):
         raise ScheduleError(f'{where}.{key}: must be finite and >= 0, got {value!r}')
     return float(value)
 
@@ -125,7 +130,8 @@ def parse_schedule(data) -> Schedule:
             profiles[q].move(t, _number(step, q, where), ramp)
     if not data['steps']:
         raise ScheduleError('schedule: steps is empty')
-    return Schedule(profiles['top_speed'], profiles['wob'], len(data['steps']))
+    steps = len(data['steps'])
+    return Schedule(profiles['top_speed'], profiles['wob'], steps, profiles['block_velocity'])
 
 
 def load_schedule(path: str | Path) -> Schedule:
@@ -147,6 +153,7 @@ class Driller(Node):
             raise StartupError(str(exc)) from None
         self._speed = self.create_publisher(TopDriveCommand, 'top_drive/speed_cmd', command_qos())
         self._wob = self.create_publisher(WobCommand, 'drawworks/wob_cmd', command_qos())
+        self._block = self.create_publisher(BlockCommand, 'drawworks/block_cmd', command_qos())
         self.create_subscription(TopDriveState, 'top_drive/state', self._on_state, command_qos())
         self.get_logger().info(f'driller: playing {path} ({self.schedule.steps} steps)')
 
@@ -162,6 +169,11 @@ class Driller(Node):
             wob.header.stamp = msg.header.stamp
             wob.header.frame_id = schemas.FRAME_DRAWWORKS
             self._wob.publish(wob)
+        if 'block_velocity' in values:
+            block = BlockCommand(velocity=values['block_velocity'])
+            block.header.stamp = msg.header.stamp
+            block.header.frame_id = schemas.FRAME_DRAWWORKS
+            self._block.publish(block)
 
 
 def main(argv: list[str] | None = None) -> int:

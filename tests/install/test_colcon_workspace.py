@@ -62,7 +62,7 @@ def colcon_install(ros_env_module, tmp_path_factory) -> Path:
 
 
 def test_colcon_builds_both_packages_into_the_install_base(colcon_install: Path) -> None:
-    for name in ('sim', 'driller', 'softtorque'):
+    for name in ('sim', 'driller', 'softtorque', 'autodriller'):
         launcher = colcon_install / 'drillstring_ros' / 'lib' / 'drillstring_ros' / name
         assert launcher.is_file() and os.access(launcher, os.X_OK), name
     share = colcon_install / 'drillstring_ros' / 'share'
@@ -73,8 +73,12 @@ def test_colcon_builds_both_packages_into_the_install_base(colcon_install: Path)
     msgs = colcon_install / 'drillstring_msgs' / 'share' / 'drillstring_msgs' / 'msg'
     assert sorted(p.name for p in msgs.glob('*.msg')) == [
         'BitState.msg',
+        'BlockCommand.msg',
+        'DrawworksState.msg',
         'LateralDisplacement.msg',
+        'MwdReport.msg',
         'StickSlipMetrics.msg',
+        'SurfaceMeasurements.msg',
         'TopDriveCommand.msg',
         'TopDriveState.msg',
         'WobCommand.msg',

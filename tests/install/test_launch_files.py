@@ -12,7 +12,7 @@ import yaml
 from conftest import REPO, VENV
 
 LAUNCH = REPO / 'launch'
-LAUNCH_FILES = ('sim.launch.py', 'sim_with_controller.launch.py')
+LAUNCH_FILES = ('sim.launch.py', 'sim_with_controller.launch.py', 'startup.launch.py')
 PARAMS = yaml.safe_load((REPO / 'drillstring_ros' / 'params' / 'sim.yaml').read_text())
 (SIM_NODE,) = PARAMS
 SIM_PARAMETERS = PARAMS[SIM_NODE]['ros__parameters']
@@ -161,3 +161,28 @@ def test_the_launched_executables_are_installed(name: str) -> None:
 def test_the_launch_files_are_installed_into_share(name: str) -> None:
     installed = VENV / 'share' / 'drillstring_ros' / 'launch' / name
     assert installed.read_text() == (LAUNCH / name).read_text()
+
+
+def test_the_startup_sequence_runs_the_driller_and_the_autodriller_on_its_files() -> None:
+    module = tree('startup.launch.py')
+    nodes = {keyword(n, 'executable'): n for n in calls(module, 'Node')}
+    assert set(nodes) == {'driller', 'autodriller'} and included(module) == ['sim.launch.py']
+    for name in ('startup_config.yaml', 'startup_schedule.yaml'):
+        assert (REPO / 'drillstring_ros' / 'params' / name).is_file(), name
+        assert (VENV / 'share' / 'drillstring_ros' / 'config' / name).is_file(), name
+
+
+def test_the_startup_configuration_loads() -> None:
+    from drillstring_ros.config import default_dict, load_config
+
+    if 'hoisting' not in default_dict():
+        pytest.skip('hoisting, operation.start and formation come with the rig dynamics')
+    cfg = load_config(REPO / 'drillstring_ros' / 'params' / 'startup_config.yaml')
+    assert cfg.hoisting.model == 'block' and cfg.operation.start == 'off_bottom'
+    assert cfg.operation.off_bottom_clearance == 1.0
+    (layer,) = cfg.formation.layers
+    assert (layer.a1, layer.a2, layer.a3) == (
+        cfg.bit_rock.a1 / 2.0,
+        cfg.bit_rock.a2 / 2.0,
+        cfg.bit_rock.a3 / 2.0,
+    )

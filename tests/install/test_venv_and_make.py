@@ -72,12 +72,14 @@ def test_console_scripts_point_at_cli_and_node(ros_env, venv_python, run_checked
     lines = run_checked([venv_python, '-c', probe], ros_env, timeout=60).splitlines()
     assert lines == [
         'drillstring drillstring_ros.cli:main',
+        'drillstring-autodriller drillstring_ros.ros.autodriller:main',
         'drillstring-driller drillstring_ros.ros.driller:main',
         'drillstring-sim drillstring_ros.ros.node:main',
         'drillstring-softtorque drillstring_ros.ros.softtorque:main',
     ]
     for name in (
         'drillstring',
+        'drillstring-autodriller',
         'drillstring-driller',
         'drillstring-sim',
         'drillstring-softtorque',

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import collections
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,7 +26,7 @@ from drillstring_ros.config import Sensors, config_from_dict
 from drillstring_ros.messages import cdr, schemas
 from drillstring_ros.stream import RunInfo, Sample
 
-NOISE_FIELDS = (
+NOISE_FIELDS = (  # SurfaceMeasurements' fields after the header, each with its noise
     'hook_load',
     'surface_torque',
     'top_drive_speed',
@@ -33,6 +34,7 @@ NOISE_FIELDS = (
     'bit_depth',
     'hole_depth',
 )
+MWD_FIELDS = ('window', 'bit_speed_mean', 'bit_speed_min', 'bit_speed_max', 'wob', 'torque')
 NOISE_STREAM = 0x52494753  # mixed with the seed: the noise never repeats the germ's draws
 ROWS = 256  # noise rows drawn at once
 GRID = 1e-9  # relative tolerance of a sample time on a window boundary
@@ -52,14 +54,7 @@ class Surface:
 
     def values(self) -> tuple[float, ...]:
         """The message's fields after the header, in order."""
-        return (
-            self.hook_load,
-            self.surface_torque,
-            self.top_drive_speed,
-            self.block_position,
-            self.bit_depth,
-            self.hole_depth,
-        )
+        return _SURFACE_VALUES(self)
 
 
 @dataclass(frozen=True)
@@ -78,14 +73,11 @@ class MwdReport:
 
     def values(self) -> tuple[float, ...]:
         """The message's fields after the header, in order."""
-        return (
-            self.window,
-            self.bit_speed_mean,
-            self.bit_speed_min,
-            self.bit_speed_max,
-            self.wob,
-            self.torque,
-        )
+        return _MWD_VALUES(self)
+
+
+_SURFACE_VALUES = operator.attrgetter(*NOISE_FIELDS)
+_MWD_VALUES = operator.attrgetter(*MWD_FIELDS)
 
 
 class _Window:
@@ -115,6 +107,7 @@ class RigSensors:
         self.settings = settings
         self.string_length = float(string_length)
         self._std = np.array([getattr(settings.noise, k) for k in NOISE_FIELDS])
+        self._noisy = bool(self._std.any())
         chosen = seed if settings.seed < 0 else settings.seed
         self._rng = np.random.Generator(np.random.PCG64([NOISE_STREAM, int(chosen)]))
         self._rows = np.zeros((0, len(NOISE_FIELDS)))
@@ -135,9 +128,10 @@ class RigSensors:
         """What the rig reads at this sample, and the MWD reports received by then."""
         return self._surface(sample), self._mwd(sample)
 
-    def _noise(self) -> np.ndarray:
-        if not self._std.any():
-            return self._std
+    def _noise(self) -> np.ndarray | None:
+        """The next row of draws (scaled), None without noise."""
+        if not self._noisy:
+            return None
         if self._row == len(self._rows):
             self._rows = self._rng.standard_normal((ROWS, len(NOISE_FIELDS))) * self._std
             self._row = 0
@@ -153,8 +147,8 @@ class RigSensors:
             self._hole = s.hole_depth
         self._hole = max(self._hole, bit_depth)
         exact = (s.hook_load, s.top_torque, s.top_speed, s.block_position, bit_depth, self._hole)
-        noisy = np.add(exact, self._noise()).tolist()
-        return Surface(s.time, *noisy)
+        noise = self._noise()
+        return Surface(s.time, *(exact if noise is None else np.add(exact, noise).tolist()))
 
     def _mwd(self, s: Sample) -> list[MwdReport]:
         mwd = self.settings.mwd

@@ -27,9 +27,8 @@ rclpy = pytest.importorskip('rclpy')
 from drillstring_msgs.msg import BlockCommand, SurfaceMeasurements  # noqa: E402
 from mcap.reader import make_reader  # noqa: E402
 from mcap_ros2.decoder import DecoderFactory  # noqa: E402
-from rclpy.context import Context  # noqa: E402
+from node_harness import peer_node  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.signals import SignalHandlerOptions  # noqa: E402
 
 from drillstring_ros.config import load_config  # noqa: E402
 from drillstring_ros.controllers.autodriller import AutoDriller, tuned_settings  # noqa: E402
@@ -103,13 +102,7 @@ class LockstepPlant:
 
     def __init__(self, env: dict[str, str], plant: Plant) -> None:
         self.plant = plant
-        self.context = Context()
-        rclpy.init(
-            context=self.context,
-            domain_id=int(env['ROS_DOMAIN_ID']),
-            signal_handler_options=SignalHandlerOptions.NO,
-        )
-        self.node = rclpy.create_node('lockstep_rig', context=self.context)
+        self.context, self.node = peer_node(env, 'lockstep_rig')
         self.lock = threading.Lock()
         self.answers: dict[int, float] = {}
         self.pub = self.node.create_publisher(SurfaceMeasurements, 'rig/surface', command_qos())

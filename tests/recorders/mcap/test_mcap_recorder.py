@@ -175,6 +175,21 @@ def test_rosbags_reads_every_message(tmp_path):
     )
     assert (sent.wob, refused.wob, refused.header.frame_id) == (1.5e5, -1.0, 'drawworks/rejected')
     assert t_wob == commands[0][0]
+    # the rig: the block commands as received, the exact sensors (no noise configured)
+    (_, block), (_, fast) = by_topic['/drawworks/block_cmd']
+    assert (block.velocity, block.header.frame_id) == (0.01, syn.SENT_WOB.frame_id)
+    assert (fast.velocity, fast.header.frame_id) == (math.inf, 'drawworks/rejected')
+    rig = zip(by_topic['/rig/surface'], by_topic['/drawworks/state'], samples, strict=True)
+    for (t, surface), (t_drawworks, drawworks), event in rig:
+        s = event.sample
+        assert t == t_drawworks == round(s.time * 1e9)
+        assert (surface.hook_load, surface.surface_torque, surface.top_drive_speed) == (
+            s.hook_load,
+            s.top_torque,
+            s.top_speed,
+        )
+        assert surface.bit_depth == syn.LENGTH + s.block_position
+        assert (drawworks.hook_load, drawworks.block_position) == (s.hook_load, s.block_position)
     check_views(by_topic, info)
 
 

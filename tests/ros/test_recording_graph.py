@@ -30,6 +30,10 @@ LIVE = {
     '/top_drive/setpoint',
     '/top_drive/speed_cmd',
     '/drawworks/wob_cmd',
+    '/drawworks/block_cmd',
+    '/drawworks/state',
+    '/rig/surface',
+    '/rig/mwd',
     '/drillstring/lateral',
     '/drillstring/metrics',
     '/clock',
@@ -50,7 +54,8 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.qos import DurabilityPolicy
 from diagnostic_msgs.msg import DiagnosticArray
 from drillstring_msgs.msg import (
-    BitState, LateralDisplacement, StickSlipMetrics, TopDriveCommand, TopDriveState, WobCommand)
+    BitState, BlockCommand, DrawworksState, LateralDisplacement, MwdReport, StickSlipMetrics,
+    SurfaceMeasurements, TopDriveCommand, TopDriveState, WobCommand)
 from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
@@ -61,6 +66,8 @@ TYPES = {
     '/drillstring/lateral': LateralDisplacement, '/clock': Clock, '/diagnostics': DiagnosticArray,
     '/drawworks/wob_cmd': WobCommand, '/drillstring/metrics': StickSlipMetrics,
     '/tf_static': TFMessage, '/drillstring/shape': MarkerArray,
+    '/drawworks/block_cmd': BlockCommand, '/drawworks/state': DrawworksState,
+    '/rig/surface': SurfaceMeasurements, '/rig/mwd': MwdReport,
 }
 LATCHED = ('/tf_static', '/drillstring/shape')
 rclpy.init()
@@ -251,7 +258,8 @@ def test_the_recording_holds_the_live_topics_and_messages(tmp_path, ros_env, ins
     for topic in LIVE - {'/diagnostics'}:
         assert len(live[topic]) == len(recorded[topic]), topic
         assert [s for s, _ in live[topic]] == [s for _, s, _ in recorded[topic]], topic
-        if topic not in ('/top_drive/speed_cmd', '/drawworks/wob_cmd'):  # the node's time
+        # the node's time (a command's is its sender's; an MWD report arrives after its stamp)
+        if topic not in ('/top_drive/speed_cmd', '/drawworks/wob_cmd', '/rig/mwd'):
             assert all(log == stamp >= origin for log, stamp, _ in recorded[topic]), topic
     commands = [what for _, _, what in recorded['/top_drive/speed_cmd']]
     assert commands == [['driller', '7.0'], ['', '-3.0']]

@@ -3,9 +3,11 @@
 std_msgs/Header header
 # Length of the measured window, s.
 float64 window
-# Mean, minimum and maximum bit rotation speed over the window, rad/s.
+# Mean bit rotation speed over the window, rad/s.
 float64 bit_speed_mean
+# Minimum bit rotation speed over the window, rad/s.
 float64 bit_speed_min
+# Maximum bit rotation speed over the window, rad/s.
 float64 bit_speed_max
 # Mean weight on bit over the window, N, compressive positive.
 float64 wob

@@ -41,6 +41,8 @@ class RunStats:
     rejected: int = 0
     wob_accepted: int = 0
     wob_rejected: int = 0
+    block_accepted: int = 0
+    block_rejected: int = 0
     resets: int = 0
     bit_stalled: bool = False  # the last sample's bit is held on the rock (ROP = 0)
     stalled_samples: int = 0  # samples with the bit stalled on the rock

@@ -71,6 +71,8 @@ class DiagnosticsWindow:
             'commands_rejected': s.rejected,
             'wob_commands_accepted': s.wob_accepted,
             'wob_commands_rejected': s.wob_rejected,
+            'block_commands_accepted': s.block_accepted,
+            'block_commands_rejected': s.block_rejected,
             'resets': s.resets,
             'bit_stalled': s.bit_stalled,
             'bit_stalled_samples': s.stalled_samples,

@@ -43,13 +43,11 @@ def wob_refusal(config: Any) -> str | None:
 
 
 class BlockIntake:
-    """The block velocity commands of ``loop`` (see the module docstring); ``accepted`` and
-    ``rejected`` count them."""
+    """The block velocity commands of ``loop`` (see the module docstring), counted in its
+    ``block_accepted`` and ``block_rejected`` (the node's diagnostics)."""
 
     def __init__(self, loop: SteppingLoop) -> None:
         self.loop = loop
-        self.accepted = 0
-        self.rejected = 0
         self._queue: collections.deque[tuple[float, float, Header | None]] = collections.deque()
 
     def command(self, velocity: float, header: Header | None = None) -> None:
@@ -72,13 +70,15 @@ class BlockIntake:
                     loop.sim.set_block_velocity(velocity)
                 except ValueError as exc:
                     reason = str(exc)
-            if reason is None:
-                self.accepted += 1
-            else:
-                self.rejected += 1
+            with loop._lock:
+                if reason is None:
+                    loop._stats.block_accepted += 1
+                else:
+                    loop._stats.block_rejected += 1
+                rejected = loop._stats.block_rejected
             loop.record(BlockCommand(stamp, velocity, reason is None, header))
             if reason is not None and loop.throttle.ready('block_command'):
                 loop.log.warning(
                     f'drawworks/block_cmd {velocity!r} m/s rejected: {reason} '
-                    f'({self.rejected} rejected so far)'
+                    f'({rejected} rejected so far)'
                 )

@@ -37,8 +37,8 @@ def test_under_hook_load_block_commands_are_refused_counted_and_warned_once(capl
     run.time.at(0.5, commands)
     with caplog.at_level(logging.WARNING, logger=run.log.name):
         run.run()
-    block = run.loop.testbed.block
-    assert (block.accepted, block.rejected) == (0, 3)
+    stats = run.loop.snapshot().stats
+    assert (stats.block_accepted, stats.block_rejected) == (0, 3)
     blocks = [e for e in recorded if isinstance(e, BlockCommand)]
     assert [e.accepted for e in blocks] == [False] * 3
     assert blocks[0].velocity == 0.01 and math.isnan(blocks[2].velocity)
@@ -74,7 +74,9 @@ def fake_loop(model: str):
         config=types.SimpleNamespace(hoisting=types.SimpleNamespace(model=model)),
         sim=FakeBlockSim(),
         _lock=threading.Lock(),
-        _stats=types.SimpleNamespace(node_time=2.5, wob_accepted=0, wob_rejected=0),
+        _stats=types.SimpleNamespace(
+            node_time=2.5, wob_accepted=0, wob_rejected=0, block_accepted=0, block_rejected=0
+        ),
         record=recorded.append,
         throttle=Throttle(lambda: clock[0]),
         log=logging.getLogger('test_rig_commands'),
@@ -91,7 +93,7 @@ def test_under_block_commands_go_to_the_simulator_in_order(caplog):
     with caplog.at_level(logging.WARNING, logger='test_rig_commands'):
         intake.before_period()
     assert loop.sim.velocities == [0.1, -0.2, 0.0]
-    assert (intake.accepted, intake.rejected) == (3, 2)
+    assert (loop._stats.block_accepted, loop._stats.block_rejected) == (3, 2)
     assert [(e.stamp, e.velocity, e.accepted) for e in recorded] == [
         (2.5, 0.1, True),
         (2.5, 2.0, False),

@@ -4,11 +4,13 @@
 - ``RunInfo``: what a recording needs to know before the first sample.
 - ``Sink``: the protocol of a consumer of the stream: ``start(info)``, then
   ``write(sample, lateral)``, ``command(stamp, speed, accepted[, header])``,
-  ``wob_command(stamp, wob, accepted[, header])``, ``metrics(stamp, values)`` and
+  ``wob_command(stamp, wob, accepted[, header])``, ``block_command(stamp, velocity,
+  accepted[, header])``, ``metrics(stamp, values)`` and
   ``diagnostics(stamp, values)`` in any interleaving, and ``close()`` (idempotent). After
   ``start`` a sink never raises on I/O failure: it records the reason in ``error``, stops
   writing and keeps what it already wrote.
-- ``Published``, ``Command``, ``WobCommand``, ``Metrics``, ``Diagnostics``: the stream as values
+- ``Published``, ``Command``, ``WobCommand``, ``BlockCommand``, ``Metrics``, ``Diagnostics``: the
+  stream as values
   (``Event``), and ``play``.
 - ``speed_refusal``, ``wob_refusal``: the one acceptance rule of each command.
 """
@@ -102,6 +104,10 @@ class Sink(Protocol):
 
     def wob_command(
         self, stamp: float, wob: float, accepted: bool, header: Header | None = None
+    ) -> None: ...
+
+    def block_command(
+        self, stamp: float, velocity: float, accepted: bool, header: Header | None = None
     ) -> None: ...
 
     def metrics(self, stamp: float, values: dict[str, float]) -> None: ...
@@ -209,6 +215,17 @@ class WobCommand:
     header: Header | None = None
 
 
+@dataclass(frozen=True)
+class BlockCommand:
+    """A travelling-block velocity command (m/s, positive lowers) received at simulation time
+    ``stamp`` (s), with the sender's ``header`` when it came from the graph."""
+
+    stamp: float
+    velocity: float
+    accepted: bool
+    header: Header | None = None
+
+
 # The fields of drillstring_msgs/msg/StickSlipMetrics after the header.
 METRIC_FIELDS = (
     'window',
@@ -238,7 +255,7 @@ class Diagnostics:
     values: DiagnosticValues
 
 
-Event = Published | Command | WobCommand | Metrics | Diagnostics
+Event = Published | Command | WobCommand | BlockCommand | Metrics | Diagnostics
 
 
 RUN = 256  # consecutive samples handed to a sink's write_many at most
@@ -276,6 +293,9 @@ def play(sinks: list, events: Iterable[Event]) -> int:
             elif isinstance(event, WobCommand):
                 extra = () if event.header is None else (event.header,)
                 sink.wob_command(event.stamp, event.wob, event.accepted, *extra)
+            elif isinstance(event, BlockCommand):
+                extra = () if event.header is None else (event.header,)
+                sink.block_command(event.stamp, event.velocity, event.accepted, *extra)
             elif isinstance(event, Metrics):
                 sink.metrics(event.stamp, event.values)
             elif isinstance(event, Diagnostics):

@@ -18,7 +18,15 @@ import yaml
 from drillstring_ros.config.kinds import SHORT_NAME, ConfigError, check_number, shown
 from drillstring_ros.config.kinds import integer as _int
 from drillstring_ros.config.kinds import number as _num
-from drillstring_ros.config.rig import Formation, Hoisting, Layer, check_formation
+from drillstring_ros.config.rig import (
+    Formation,
+    Hoisting,
+    Layer,
+    Mwd,
+    SensorNoise,
+    Sensors,
+    check_formation,
+)
 from drillstring_ros.stream import speed_refusal
 
 INF = math.inf
@@ -185,6 +193,7 @@ class Config:
     uncertainty: Uncertainty
     hoisting: Hoisting
     formation: Formation
+    sensors: Sensors
 
 
 def _build(cls: type, data: Any, key: str):
@@ -218,8 +227,8 @@ def _value(f: dataclasses.Field, value: Any, key: str):
         if not isinstance(value, list):
             raise ConfigError(f'{key}: expected a list, got {shown(value)}')
         return tuple(_build(item, v, f'{key}[{i}]') for i, v in enumerate(value))
-    if kind in _NESTED:
-        return _build(_NESTED[kind], value, key)
+    if dataclasses.is_dataclass(section := globals().get(kind)):  # a nested section
+        return _build(section, value, key)
     if kind == 'bool':
         if not isinstance(value, bool):
             raise ConfigError(f'{key}: expected true or false, got {shown(value)}')
@@ -252,6 +261,9 @@ _NESTED = {
         Uncertainty,
         Hoisting,
         Formation,
+        Sensors,
+        SensorNoise,
+        Mwd,
     )
 }
 
@@ -340,8 +352,7 @@ def read_yaml(path: str | Path, what: str = 'config file', error: type = ConfigE
 
 def yaml_problem(exc: yaml.YAMLError) -> str:
     """A YAML error on one line: the problem and where (1-based line and column)."""
-    problem = getattr(exc, 'problem', None)
-    mark = getattr(exc, 'problem_mark', None)
+    problem, mark = getattr(exc, 'problem', None), getattr(exc, 'problem_mark', None)
     if problem and mark is not None:
         return f'{problem} at line {mark.line + 1}, column {mark.column + 1}'
     return ' '.join(str(exc).split())

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from drillstring_ros.config.kinds import INF, ConfigError
+from drillstring_ros.config.kinds import integer as _int
 from drillstring_ros.config.kinds import number as _num
 
 COEFFICIENTS = ('a1', 'a2', 'a3', 'a4', 'a5')  # the bit-rock law's, as in BitRock
@@ -66,3 +67,26 @@ def check_formation(formation: Formation) -> None:
     for i, name in enumerate(names):
         if name in names[:i]:
             raise ConfigError(f'formation.layers[{i}].name: {name!r} is already a layer name')
+
+
+@dataclass(frozen=True)
+class SensorNoise:  # standard deviations of the rig's surface sensors' Gaussian noise
+    hook_load: float = _num(0.0, unit='N')
+    surface_torque: float = _num(0.0, unit='N m')
+    top_drive_speed: float = _num(0.0, unit='rad/s')
+    block_position: float = _num(0.0, unit='m')
+    bit_depth: float = _num(0.0, unit='m')
+    hole_depth: float = _num(0.0, unit='m')
+
+
+@dataclass(frozen=True)
+class Mwd:  # MWD mud-pulse telemetry: a report of each period (s), received delay s late
+    period: float = _num(0.0, 3600.0, lo_open=True, unit='s')
+    delay: float = _num(0.0, 3600.0, unit='s')
+
+
+@dataclass(frozen=True)
+class Sensors:  # what a rig measures (messages/sensors.py); seed -1: the run's seed
+    noise: SensorNoise
+    seed: int = _int(-1, 2**63 - 1)
+    mwd: Mwd

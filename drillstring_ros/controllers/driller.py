@@ -7,6 +7,7 @@ The schedule is a YAML file (times in s of simulated time, speeds in rad/s, WOB 
       - {time: 0.0, top_speed: 5.215, wob: 100.0e+3}
       - {time: 30.0, wob: 150.0e+3, ramp: 10.0}    # 100 -> 150 kN over 30..40 s
       - {time: 60.0, top_speed: 8.0}               # a step at 60 s
+      - {time: 90.0, block_velocity: -0.05}        # m/s, positive lowers: pick up
 
 A step sets the quantities it names at ``time``; with ``ramp`` (s) they move linearly from
 their value at ``time`` to the new one over ``ramp`` s. A quantity is commanded from the first
@@ -22,7 +23,8 @@ from pathlib import Path
 
 from drillstring_ros.config import read_yaml
 
-QUANTITIES = ('top_speed', 'wob')
+QUANTITIES = ('top_speed', 'wob', 'block_velocity')
+SIGNED = ('block_velocity',)  # quantities that may be negative
 STEP_KEYS = ('time', 'ramp', *QUANTITIES)
 
 
@@ -62,11 +64,13 @@ class Profile:
 
 @dataclass
 class Schedule:
-    """The profiles of a schedule: ``top_speed`` (rad/s) and ``wob`` (N) against time (s)."""
+    """The profiles of a schedule: ``top_speed`` (rad/s), ``wob`` (N) and ``block_velocity``
+    (m/s, positive lowers) against time (s)."""
 
     top_speed: Profile
     wob: Profile
     steps: int
+    block_velocity: Profile
 
     def at(self, t: float) -> dict[str, float]:
         """The quantities commanded at ``t`` (s): those already named by a step."""
@@ -82,7 +86,7 @@ def _number(step: dict, key: str, where: str) -> float:
     value = step[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ScheduleError(f'{where}.{key}: expected a number, got {value!r}')
-    if not math.isfinite(value) or value < 0.0:
+    if not math.isfinite(value) or (value < 0.0 and key not in SIGNED):
         raise ScheduleError(f'{where}.{key}: must be finite and >= 0, got {value!r}')
     return float(value)
 
@@ -116,7 +120,8 @@ def parse_schedule(data) -> Schedule:
             profiles[q].move(t, _number(step, q, where), ramp)
     if not data['steps']:
         raise ScheduleError('schedule: steps is empty')
-    return Schedule(profiles['top_speed'], profiles['wob'], len(data['steps']))
+    steps = len(data['steps'])
+    return Schedule(profiles['top_speed'], profiles['wob'], steps, profiles['block_velocity'])
 
 
 def load_schedule(path: str | Path) -> Schedule:

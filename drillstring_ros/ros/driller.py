@@ -1,16 +1,16 @@
-"""The ``driller`` example node: plays a schedule of top-speed and WOB setpoints
+"""The ``driller`` example node: plays a schedule of top-speed, WOB and block setpoints
 (:mod:`drillstring_ros.controllers.driller` holds the schedule file's format and its values).
 
 On every ``top_drive/state`` message the node publishes the schedule's values at the message's
-stamp on ``top_drive/speed_cmd`` (TopDriveCommand) and ``drawworks/wob_cmd`` (WobCommand),
-stamped with the state's stamp.
+stamp on ``top_drive/speed_cmd`` (TopDriveCommand), ``drawworks/wob_cmd`` (WobCommand) and
+``drawworks/block_cmd`` (BlockCommand, m/s, positive lowers), stamped with the state's stamp.
 
 Parameters: ``schedule`` (path of the YAML file, required).
 """
 
 from __future__ import annotations
 
-from drillstring_msgs.msg import TopDriveCommand, TopDriveState, WobCommand
+from drillstring_msgs.msg import BlockCommand, TopDriveCommand, TopDriveState, WobCommand
 from rclpy.node import Node
 
 from drillstring_ros.controllers.driller import ScheduleError, load_schedule
@@ -35,6 +35,7 @@ class Driller(Node):
             raise StartupError(str(exc)) from None
         self._speed = self.create_publisher(TopDriveCommand, 'top_drive/speed_cmd', command_qos())
         self._wob = self.create_publisher(WobCommand, 'drawworks/wob_cmd', command_qos())
+        self._block = self.create_publisher(BlockCommand, 'drawworks/block_cmd', command_qos())
         self.create_subscription(TopDriveState, 'top_drive/state', self._on_state, command_qos())
         self.get_logger().info(f'driller: playing {path} ({self.schedule.steps} steps)')
 
@@ -50,6 +51,11 @@ class Driller(Node):
             wob.header.stamp = msg.header.stamp
             wob.header.frame_id = schemas.FRAME_DRAWWORKS
             self._wob.publish(wob)
+        if 'block_velocity' in values:
+            block = BlockCommand(velocity=values['block_velocity'])
+            block.header.stamp = msg.header.stamp
+            block.header.frame_id = schemas.FRAME_DRAWWORKS
+            self._block.publish(block)
 
 
 def main(argv: list[str] | None = None) -> int:

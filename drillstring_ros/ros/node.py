@@ -26,7 +26,7 @@ import traceback
 from typing import Any, NoReturn
 
 import rclpy
-from drillstring_msgs.msg import TopDriveCommand, WobCommand
+from drillstring_msgs.msg import BlockCommand, TopDriveCommand, WobCommand
 from rclpy.callback_groups import CallbackGroup
 from rclpy.executors import Executor, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
@@ -37,6 +37,7 @@ from drillstring_ros.dynamics.evolve import run_info, single_thread_blas
 from drillstring_ros.dynamics.kernel_cache import compile_if_uncached
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.messages import schemas
+from drillstring_ros.messages.sensors import RigTopics
 from drillstring_ros.recorders.output import exit_code
 from drillstring_ros.recorders.sinks import SinkError, open_sinks, recovery_hint
 from drillstring_ros.ros.intake import Intake
@@ -120,10 +121,14 @@ class SimNode(Node):
         wobs = self.intake.subscribe(
             WobCommand, schemas.WOB_CMD.node_name, self._on_wob_command, reliable(DEPTH)
         )
+        blocks = self.intake.subscribe(
+            BlockCommand, schemas.BLOCK_CMD.node_name, self._on_block_command, reliable(DEPTH)
+        )
         metrics = MetricsPublisher(self, origin)
         names = self._out.topic_names() | self._views.topic_names()
         names[schemas.SPEED_CMD.name] = commands.topic_name
         names[schemas.WOB_CMD.name] = wobs.topic_name
+        names[schemas.BLOCK_CMD.name] = blocks.topic_name
         names[schemas.METRICS.name] = metrics.publisher.topic_name
         info = dataclasses.replace(
             run_info(sim, values['publish_rate'], values['lateral_rate']),
@@ -132,6 +137,7 @@ class SimNode(Node):
             stamp_origin=origin,
             unpublished=self._views.unpublished,
         )
+        self._out.rig_topics = RigTopics.of_run(info)
         try:
             sinks = open_sinks(
                 info,
@@ -180,6 +186,10 @@ class SimNode(Node):
         if self._loop.lockstep is not None:
             ns = header.stamp.sec * 1_000_000_000 + header.stamp.nanosec - self._origin
             self._loop.lockstep.delivered(topic, ns * 1e-9)
+
+    def _on_block_command(self, msg: BlockCommand) -> None:
+        self._loop.setpoints.block_command(msg.velocity, received(msg.header))
+        self._answer(schemas.BLOCK_CMD.node_name, msg.header)
 
     def _intake(self) -> None:
         """The stepping thread before each control period (and while paused): take the commands

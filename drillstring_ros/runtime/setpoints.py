@@ -1,10 +1,15 @@
-"""The command intake of the node's stepping loop, without ROS: speed and WOB setpoints.
+"""The command intake of the node's stepping loop, without ROS: speed and WOB setpoints and
+the travelling block's velocity.
 
 Top-drive speed setpoints (:meth:`SetpointIntake.speed_command`) are checked at arrival and
 taken by the stepping thread before the next control period. WOB setpoints
 (:meth:`SetpointIntake.wob_command`) are queued with the node time of their arrival; before the
 next control period the stepping thread hands them, in order, to ``Simulator.set_wob_setpoint``
-(:meth:`SetpointIntake.take`), which accepts or refuses them. Every command is counted, recorded
+(:meth:`SetpointIntake.take`), which accepts or refuses them; block velocities
+(:meth:`SetpointIntake.block_command`, m/s, positive lowers) likewise, to
+``Simulator.set_block_velocity``. Which of the two a run takes is the simulator's rule: under
+``hoisting.model hook_load`` it refuses block commands, under ``block`` WOB setpoints (the WOB
+then follows from the block through the line and the string). Every command is counted, recorded
 as received and, when refused, warned about (throttled). The intake keeps its state behind its
 own lock; the loop hands it the speed limit, the node time, the recorder and the logger.
 """
@@ -17,7 +22,7 @@ from collections.abc import Callable
 
 from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.runtime.accounting import Logger, Throttle
-from drillstring_ros.stream import Command, Event, Header, WobCommand, speed_refusal
+from drillstring_ros.stream import BlockCommand, Command, Event, Header, WobCommand, speed_refusal
 
 
 class SetpointIntake:
@@ -39,10 +44,12 @@ class SetpointIntake:
         self._max_top_speed = 0.0  # rad/s
         self._speed: float | None = None
         self._wobs: collections.deque[tuple[float, float, Header | None]] = collections.deque()
-        self._counts = dict.fromkeys(('accepted', 'rejected', 'wob_accepted', 'wob_rejected'), 0)
+        self._blocks: collections.deque[tuple[float, float, Header | None]] = collections.deque()
+        kinds = ('', 'wob_', 'block_')
+        self._counts = {f'{k}{what}': 0 for k in kinds for what in ('accepted', 'rejected')}
 
     def counts(self) -> dict[str, int]:
-        """Speed and WOB commands accepted and rejected so far (the fields of ``RunStats``)."""
+        """Speed, WOB and block commands accepted and rejected so far (fields of ``RunStats``)."""
         with self._lock:
             return dict(self._counts)
 
@@ -73,12 +80,21 @@ class SetpointIntake:
         with self._lock:
             self._wobs.append((stamp, wob, header))
 
+    def block_command(self, velocity: float, header: Header | None = None) -> None:
+        """A block velocity (m/s, positive lowers), applied by the stepping thread before the
+        next control period; recorded with the sender's ``header``."""
+        stamp = self.node_time()
+        with self._lock:
+            self._blocks.append((stamp, velocity, header))
+
     def take(self, sim: Simulator) -> float | None:
-        """The stepping thread, before a control period: hand the queued WOB setpoints to
-        ``sim``; returns the latest speed setpoint received (None: none since the last call)."""
+        """The stepping thread, before a control period: hand the queued WOB setpoints and
+        block velocities to ``sim``; returns the latest speed setpoint received (None: none
+        since the last call)."""
         with self._lock:
             speed, self._speed = self._speed, None
             wobs = [self._wobs.popleft() for _ in range(len(self._wobs))]
+            blocks = [self._blocks.popleft() for _ in range(len(self._blocks))]
         for stamp, wob, header in wobs:
             try:
                 sim.set_wob_setpoint(wob)
@@ -87,6 +103,14 @@ class SetpointIntake:
                 reason = str(exc)
             event = WobCommand(stamp, wob, not reason, header)
             self._answer(event, 'wob_', 'drawworks/wob_cmd', reason)
+        for stamp, velocity, header in blocks:
+            try:
+                sim.set_block_velocity(velocity)
+                reason = ''
+            except ValueError as exc:
+                reason = str(exc)
+            event = BlockCommand(stamp, velocity, not reason, header)
+            self._answer(event, 'block_', 'drawworks/block_cmd', reason)
         return speed
 
     def _answer(self, event: Event, prefix: str, topic: str, reason: str) -> None:

@@ -27,7 +27,10 @@ class RigCommands:
         drawworks rate limit. ValueError if not finite, negative, above ``operation.max_wob``
         or at or above the helical buckling load of the bottom section (``buckling_wob``)."""
         if self._block:
-            raise ValueError('WOB setpoints need hoisting.model hook_load: command the block')
+            raise ValueError(
+                'under hoisting.model block the WOB follows the travelling block: command the '
+                'block on drawworks/block_cmd (m/s) or run the autodriller'
+            )
         wob = checked_wob_setpoint(wob, self._operation.max_wob, self.buckling_wob)
         self.state.slots[slot.WOB_SETPOINT] = wob
 

@@ -36,6 +36,7 @@ from mcap_ros2._dynamic import serialize_dynamic
 from drillstring_ros.messages import cdr, views
 from drillstring_ros.messages import schemas as sc
 from drillstring_ros.messages.sample_messages import SampleEncoder
+from drillstring_ros.messages.sensors import RigTopics
 from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.recorders.mcap.index import PackedChunkIndexes
 from drillstring_ros.recorders.mcap.writer import ChunkWriter
@@ -113,6 +114,7 @@ class McapSink(GuardedSink):
         self._encoder = SampleEncoder()
         self._info: RunInfo | None = None
         self._markers: cdr.Markers | None = None
+        self._rig: RigTopics | None = None
 
     @property
     def counts(self) -> dict[str, int]:
@@ -134,6 +136,7 @@ class McapSink(GuardedSink):
         self._info = info
         self._encoder = SampleEncoder(info.stamp_origin)
         self._markers = cdr.Markers(info.node_x, info.borehole_radius)
+        self._rig = RigTopics.of_run(info)
         self.output.truncate()
         # unbuffered: the writer knows which records reached the file (closed in close())
         self._file = os.fdopen(os.dup(self.output.fd), 'wb', buffering=0)
@@ -160,7 +163,7 @@ class McapSink(GuardedSink):
     @guarded
     def write(self, sample: Sample, lateral: bool) -> None:
         """Record one published sample: its messages (:mod:`~drillstring_ros.messages.
-        sample_messages`) and, with a lateral profile, the string's shape."""
+        sample_messages`), with a lateral profile the string's shape, and the rig's topics."""
         out = self._encoder.encode(sample, lateral, self._info.node_x, self.clock)
         ns = out.ns
         self._put(sc.BIT_STATE, ns, out.bit)
@@ -172,6 +175,8 @@ class McapSink(GuardedSink):
                 self._put(sc.SHAPE, ns, shape)
         if out.setpoint is not None:
             self._put(sc.SETPOINT, ns, out.setpoint)
+        for topic, data in self._rig.messages(ns, sample):
+            self._put(topic, ns, data)
         if out.clock is not None:
             self._put(sc.CLOCK, ns, out.clock)
 
@@ -197,6 +202,16 @@ class McapSink(GuardedSink):
         ns = self._ns(stamp)
         frame = sc.FRAME_DRAWWORKS if accepted else sc.FRAME_WOB_REJECTED
         self._encode(sc.WOB_CMD, ns, {'header': sent_header(ns, frame, header), 'wob': float(wob)})
+
+    @guarded
+    def block_command(
+        self, stamp: float, velocity: float, accepted: bool, header: Header | None = None
+    ) -> None:
+        """Record a block velocity command (m/s) as :meth:`wob_command` records a WOB."""
+        ns = self._ns(stamp)
+        frame = sc.FRAME_DRAWWORKS if accepted else sc.FRAME_WOB_REJECTED
+        message = {'header': sent_header(ns, frame, header), 'velocity': float(velocity)}
+        self._encode(sc.BLOCK_CMD, ns, message)
 
     @guarded
     def metrics(self, stamp: float, values: dict[str, float]) -> None:

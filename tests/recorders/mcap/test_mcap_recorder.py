@@ -112,6 +112,10 @@ def test_rosbags_reads_every_message(tmp_path):
         '/top_drive/speed_cmd': 2,
         '/top_drive/setpoint': 2,
         '/drawworks/wob_cmd': 2,
+        '/drawworks/block_cmd': 2,
+        '/drawworks/state': n,
+        '/rig/surface': n,
+        '/rig/mwd': int(DURATION) - 1,  # 1 s windows, 0.5 s late: the last is not yet received
         '/drillstring/metrics': int(DURATION),
         '/diagnostics': int(DURATION),
         '/drillstring/shape': n_lat,
@@ -130,10 +134,12 @@ def test_rosbags_reads_every_message(tmp_path):
         times = np.array([t for t, _ in items])
         assert np.all(np.diff(times) >= 0), topic
         for t, msg in items:
-            if topic == '/drawworks/wob_cmd' and msg.header.frame_id == syn.SENT_WOB.frame_id:
+            sent = topic in ('/drawworks/wob_cmd', '/drawworks/block_cmd')
+            if sent and msg.header.frame_id == syn.SENT_WOB.frame_id:
                 continue  # the sender's stamp
             stamp = stamp_of(topic, msg)
-            assert stamp.sec * 10**9 + stamp.nanosec == t, topic
+            late = 500_000_000 if topic == '/rig/mwd' else 0  # received 0.5 s after the window
+            assert stamp.sec * 10**9 + stamp.nanosec + late == t, topic
     bits = by_topic['/bit/state']
     assert np.all(np.diff([t for t, _ in bits]) > 0)
     for (t, msg), event in zip(bits, samples, strict=True):
@@ -169,6 +175,21 @@ def test_rosbags_reads_every_message(tmp_path):
     )
     assert (sent.wob, refused.wob, refused.header.frame_id) == (1.5e5, -1.0, 'drawworks/rejected')
     assert t_wob == commands[0][0]
+    # the rig: the block commands as received, the exact sensors (no noise configured)
+    (_, block), (_, fast) = by_topic['/drawworks/block_cmd']
+    assert (block.velocity, block.header.frame_id) == (0.01, syn.SENT_WOB.frame_id)
+    assert (fast.velocity, fast.header.frame_id) == (math.inf, 'drawworks/rejected')
+    rig = zip(by_topic['/rig/surface'], by_topic['/drawworks/state'], samples, strict=True)
+    for (t, surface), (t_drawworks, drawworks), event in rig:
+        s = event.sample
+        assert t == t_drawworks == round(s.time * 1e9)
+        assert (surface.hook_load, surface.surface_torque, surface.top_drive_speed) == (
+            s.hook_load,
+            s.top_torque,
+            s.top_speed,
+        )
+        assert surface.bit_depth == syn.LENGTH + s.block_position
+        assert (drawworks.hook_load, drawworks.block_position) == (s.hook_load, s.block_position)
     check_views(by_topic, info)
 
 
@@ -517,13 +538,15 @@ def test_close_requested_inside_a_write_runs_after_it(tmp_path):
             '/tf_static',
             '/bit/state',
             '/top_drive/state',
+            '/drawworks/state',
+            '/rig/surface',
             '/drillstring/lateral',
             '/drillstring/shape',
             '/top_drive/setpoint',
             '/clock',
         ]
     )
-    assert len(messages) == 7
+    assert len(messages) == 9
 
 
 def string_markers(stamp, sample, node_x: np.ndarray, borehole_radius: float):
@@ -567,7 +590,7 @@ def test_rclpy_deserializes_every_message(tmp_path):
             cls = getattr(importlib.import_module(f'{package}.msg'), name)
             msg = serialization.deserialize_message(message.data, cls)
             decoded.setdefault(channel.topic, []).append(msg)
-    assert {k: len(v) for k, v in decoded.items()} == sink.counts
+    assert {k: len(v) for k, v in decoded.items()} == {k: n for k, n in sink.counts.items() if n}
     assert [m.speed for m in decoded['/bit/state']] == [s.bit_speed for s in samples]
     assert [m.hook_load for m in decoded['/top_drive/state']] == [s.hook_load for s in samples]
     lateral = decoded['/drillstring/lateral'][0]

@@ -132,7 +132,7 @@ sim: setup
 	mkdir -p recordings
 	$(ROS_ENV) '$(VENV)/bin/drillstring-sim' --ros-args -p duration:=20.0 \
 		-p real_time_factor:=0.0 -p mcap_path:=recordings/sim.mcap -p rerun:=save \
-		-p rrd_path:=recordings/sim.rrd -p overwrite:=true
+		-p rrd_path:=recordings/sim.rrd -p overwrite:=true -p stamp_origin:=wall
 
 lint: check $(STAMP_DEPS)
 	'$(VENV)/bin/ruff' check .
@@ -164,7 +164,7 @@ test-noble: setup-noble
 	AMENT_PREFIX_PATH='$(NOBLE_VENV)' ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST \
 		DRILLSTRING_VENV='$(NOBLE_VENV)' '$(NOBLE_VENV)/bin/python' -m pytest tests -ra
 
-# The speed figures on one page (about 10 min at 3 rounds); BENCH_ROUNDS=9 for firmer medians.
+# The speed figures on one page (about 30 s per round); BENCH_ROUNDS=9 for firmer medians.
 # The other benchmarks/*.py (per-step cost, Monte Carlo memory, recorders per sample) run alone.
 BENCH_ROUNDS ?= 3
 bench: setup

@@ -38,6 +38,11 @@ KINDS = {
 }
 # Declared by rclpy itself on every node.
 RCLPY_PARAMETERS = frozenset({'use_sim_time', 'start_type_description_service'})
+# The node is the clock: it runs on the wall clock, never on /clock.
+WALL_CLOCK = (
+    'use_sim_time: the simulator publishes /clock and runs on the wall clock; it is false '
+    'and fixed'
+)
 
 
 class StartupError(Exception):
@@ -82,6 +87,8 @@ class ParameterTable:
 
     def _declare_all(self) -> dict[str, Any]:
         overrides = self.node._parameter_overrides  # rclpy keeps the --ros-args values here
+        if 'use_sim_time' in overrides and overrides['use_sim_time'].value is not False:
+            raise StartupError(f'parameter {WALL_CLOCK}')
         unknown = sorted(set(overrides) - set(BY_NAME) - RCLPY_PARAMETERS)
         if unknown:
             self.node.get_logger().warning(
@@ -128,6 +135,8 @@ class ParameterTable:
         return out
 
     def _on_set(self, params: list[Parameter]) -> SetParametersResult:
+        if any(p.name == 'use_sim_time' for p in params):
+            return SetParametersResult(successful=False, reason=WALL_CLOCK)
         values = dict(self.values)
         mine = [p for p in params if p.name in BY_NAME]
         for p in mine:

@@ -6,10 +6,14 @@ sets parameters through rclpy; a third process with ``use_sim_time`` checks /clo
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
 import json
 import math
+import sys
 import time
 from itertools import pairwise
+from pathlib import Path
 
 import pytest
 
@@ -226,6 +230,7 @@ def test_reset_gives_a_new_initial_state_and_a_new_realization(rig):
         ('dt', 0.5, ['dt']),
         ('duration', 'long', ['type']),
         ('mcap_path', 'x.mcap', ['read-only']),
+        ('use_sim_time', True, ['wall clock', 'fixed']),  # rclpy's own: the node is the clock
     ],
 )
 def test_invalid_parameter_updates_refused_with_a_reason(rig, name, value, words):
@@ -297,3 +302,74 @@ def test_every_parameter_is_described_with_its_range(rig):
             assert (r.from_value, r.to_value) == (spec.low, spec.high), spec.name
     assert described['config_file'].read_only and not described['real_time_factor'].read_only
     assert 'one of: off, save, spawn, connect' in described['rerun'].additional_constraints
+
+
+README = Path(__file__).resolve().parents[2] / 'README.md'
+# What rclpy gives every node, listed in the README as such, not one by one.
+RCLPY_TOPICS = {'/rosout', '/parameter_events'}
+RCLPY_SERVICES = {
+    'describe_parameters',
+    'get_parameter_types',
+    'get_parameters',
+    'get_type_description',
+    'list_parameters',
+    'set_parameters',
+    'set_parameters_atomically',
+}
+
+
+def readme_table(heading: str) -> list[list[str]]:
+    """The rows (cells) of the table under the README's ``### heading``."""
+    text = README.read_text()
+    section = text.split(f'\n### {heading}\n', 1)[1].split('\n#', 1)[0]
+    rows = [line.strip('|').split('|') for line in section.splitlines() if line.startswith('| `')]
+    return [[cell.strip() for cell in row] for row in rows]
+
+
+def first_name(cell: str) -> str:
+    return cell.split('`')[1]
+
+
+def graph_name(name: str) -> str:
+    """A README name as the node in the root namespace resolves it."""
+    return (
+        name.replace('~/', '/drillstring_sim/')
+        if name.startswith('~/')
+        else '/' + name.lstrip('/')
+    )
+
+
+def test_the_readme_lists_what_the_node_advertises(rig):
+    """The node's topics and services seen from this process (another one than the node)
+    against the README's tables, both ways; and the executables against the installed ones."""
+    sim, peer, _ = rig
+    node = peer.node
+    time.sleep(1.0)  # discovery of every endpoint
+    published = dict(node.get_publisher_names_and_types_by_node('drillstring_sim', '/'))
+    subscribed = dict(node.get_subscriber_names_and_types_by_node('drillstring_sim', '/'))
+    services = dict(node.get_service_names_and_types_by_node('drillstring_sim', '/'))
+    topics = {
+        graph_name(first_name(row[0])): (first_name(row[1]), row[2].split()[0].rstrip(':'))
+        for row in readme_table('Topics')
+    }
+    seen = {name: (types[0], 'publishes') for name, types in published.items()}
+    seen |= {name: (types[0], 'subscribes') for name, types in subscribed.items()}
+    for name in RCLPY_TOPICS:
+        seen.pop(name, None)
+    if importlib.util.find_spec('tf2_msgs.msg') is None or not hasattr(
+        importlib.import_module('tf2_msgs.msg'), 'TFMessage'
+    ):  # the node publishes no TF without tf2_msgs (it says so in its log)
+        topics.pop('/tf_static', None)
+    assert seen == topics
+    listed = {
+        graph_name(first_name(row[0])): first_name(row[1]) for row in readme_table('Services')
+    }
+    advertised = {
+        name: types[0]
+        for name, types in services.items()
+        if name.rsplit('/', 1)[1] not in RCLPY_SERVICES
+    }
+    assert advertised == listed
+    executables = {first_name(row[0]) for row in readme_table('Executables')}
+    bin_dir = Path(sys.executable).parent
+    assert executables == {p.name for p in bin_dir.glob('drillstring*')}

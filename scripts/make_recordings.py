@@ -2,15 +2,18 @@
 
     python scripts/make_recordings.py [--duration S] [--out DIR]
 
-writes DIR/sample.mcap (MCAP, ros2 profile) and DIR/sample.rrd (rerun), both from one run of
-the default configuration through the same recorders as the node, and DIR/README.md saying
-how they were made. Then it checks that a replay of the MCAP gives the rerun content of the
-live recording (entity paths and row counts).
+runs the node (``drillstring-sim`` of this interpreter's venv) at real time on the default
+configuration, stamped from the wall clock, recording DIR/sample.mcap (MCAP, ros2 profile:
+every topic the node publishes, metrics and diagnostics included) and DIR/sample.rrd (rerun),
+and writes DIR/README.md saying how they were made. Then it checks that a replay of the MCAP
+gives the rerun content of the live recording (entity paths and row counts).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import subprocess
 import sys
 import tempfile
 from collections import Counter
@@ -20,10 +23,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from drillstring_ros import load_config  # noqa: E402
-from drillstring_ros.analysis.summary import format_summary  # noqa: E402
-from drillstring_ros.dynamics.evolve import run_offline  # noqa: E402
-from drillstring_ros.dynamics.simulator import Simulator  # noqa: E402
-from drillstring_ros.recorders.mcap.sink import McapSink  # noqa: E402
 from drillstring_ros.recorders.mcap.source import McapSource  # noqa: E402
 from drillstring_ros.recorders.rerun.sink import RerunSink  # noqa: E402
 from drillstring_ros.stream import play  # noqa: E402
@@ -33,10 +32,14 @@ LATERAL_RATE = 10.0  # Hz
 
 README = """# Sample recordings
 
-`sample.mcap` (ROS 2 bag, MCAP `ros2` profile: play it with `ros2 bag play sample.mcap`, open
-it in Foxglove or `rerun sample.mcap`) and `sample.rrd` (rerun: `rerun sample.rrd`) hold the
-first {duration:g} s of simulated time of the paper's case (default configuration, delta = 0,
-seed {seed}), published at {publish:g} Hz with lateral profiles at {lateral:g} Hz.
+`sample.mcap` (ROS 2 bag, MCAP `ros2` profile: `ros2 bag play sample.mcap`, or Foxglove with
+`layouts/foxglove_layout.json`) and `sample.rrd` (rerun: `rerun sample.rrd`) hold the first
+{duration:g} s of simulated time of the paper's case (default configuration, delta = 0, seed
+{seed}), published by the node at real time at {publish:g} Hz with lateral profiles at
+{lateral:g} Hz, stamped from the wall clock of the run (`stamp_origin:=wall`), with every topic
+the node publishes (metrics and diagnostics too, for the Foxglove layout's panels).
+`rerun sample.mcap` alone shows an empty viewport: `drillstring replay sample.mcap` gives the
+live layout.
 
 Made with `{command}` (drillstring_ros {version}), which also checks
 that `drillstring replay sample.mcap --rrd replay.rrd` gives the same rerun content as
@@ -68,16 +71,28 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     mcap_path, rrd_path = args.out / 'sample.mcap', args.out / 'sample.rrd'
-    sim = Simulator(load_config())
-    sinks = [
-        McapSink(mcap_path, overwrite=True),
-        RerunSink('save', rrd_path, overwrite=True, recording_id='sample'),
-    ]
-    summary = run_offline(sim, args.duration, sinks, PUBLISH_RATE, LATERAL_RATE)
-    errors = [s.error for s in sinks if s.error]
-    if errors:
-        print('\n'.join(errors), file=sys.stderr)
+    node = Path(sys.executable).parent / 'drillstring-sim'
+    params = {
+        'duration': args.duration,
+        'real_time_factor': 1.0,
+        'publish_rate': PUBLISH_RATE,
+        'lateral_rate': LATERAL_RATE,
+        'stamp_origin': 'wall',
+        'mcap_path': mcap_path,
+        'rerun': 'save',
+        'rrd_path': rrd_path,
+        'overwrite': True,
+    }
+    argv = [str(node), '--ros-args']
+    for name, value in params.items():
+        argv += ['-p', f'{name}:={value}']
+    env = dict(os.environ, AMENT_PREFIX_PATH=str(Path(sys.executable).parents[1]))
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    run = subprocess.run(argv, env=env, capture_output=True, text=True, check=False)
+    if run.returncode != 0:
+        print(run.stdout + run.stderr, file=sys.stderr)
         return 1
+    summary = run.stdout[run.stdout.index('mean ROP') :].split('\nreal-time factor')[0]  # figures
     source = McapSource(mcap_path)
     with tempfile.TemporaryDirectory() as tmp:
         replayed = Path(tmp) / 'replay.rrd'
@@ -91,24 +106,21 @@ def main(argv: list[str] | None = None) -> int:
     command = 'python scripts/make_recordings.py'
     if args.duration != 5.0:
         command += f' --duration {args.duration:g}'
-    # The README keeps what the recording holds; the real-time factor (which includes the
-    # first run's kernel compilation) is only printed.
-    recorded = {k: v for k, v in summary.items() if k not in ('real_time_factor', 'wall_time')}
-    text = format_summary(recorded)
+    # The README keeps what the recording holds; the real-time factor is only printed.
     (args.out / 'README.md').write_text(
         README.format(
             duration=args.duration,
-            seed=sim.seed,
+            seed=load_config().uncertainty.seed,
             publish=PUBLISH_RATE,
             lateral=LATERAL_RATE,
             command=command,
             version=source.info.version,
-            summary=text,
+            summary=summary.rstrip(),
         )
     )
     for path in (mcap_path, rrd_path):
         print(f'{path}: {path.stat().st_size / 1e6:.2f} MB')
-    print(format_summary(summary))
+    print(run.stdout)
     return 0
 
 

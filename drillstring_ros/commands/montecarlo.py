@@ -14,6 +14,7 @@ from pathlib import Path
 
 from drillstring_ros.config import load_config
 from drillstring_ros.studies.ensemble import RecordSpec
+from drillstring_ros.studies.montecarlo import MAX_REALIZATIONS
 from drillstring_ros.studies.workers import start_server
 
 
@@ -30,7 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=int,
         required=True,
         metavar='N',
-        help='number of realizations (>= 1)',
+        help=f'number of realizations, 1 to {MAX_REALIZATIONS}',
     )
     parser.add_argument(
         '--duration',

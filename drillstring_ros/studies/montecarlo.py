@@ -56,6 +56,9 @@ BLAS = ThreadpoolController()
 
 MEAN_MODEL = -1  # realization index of the mean model (delta = 0)
 BATCH = 8  # realizations advanced together (the mean model is one of the first batch)
+# The largest run: its tasks are listed up front and its statistics kept (about 37 kB per
+# realization of 20 s, so 3.7 GB at this size; docs/montecarlo.md).
+MAX_REALIZATIONS = 100_000
 
 
 @dataclass(frozen=True)
@@ -271,10 +274,13 @@ def _progress(total: int, enabled: bool | None):
     return tqdm(total=total, disable=not enabled, unit='run', desc='montecarlo', smoothing=0.1)
 
 
-def _integer(name: str, value, minimum: int) -> int:
-    """``value`` as an int; ValueError naming ``name`` unless it is an integer >= minimum."""
+def _integer(name: str, value, minimum: int, maximum: int | None = None) -> int:
+    """``value`` as an int; ValueError naming ``name`` unless it is an integer >= minimum
+    (and <= maximum)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ValueError(f'{name} must be an integer >= {minimum}, got {value!r}')
+    if maximum is not None and value > maximum:
+        raise ValueError(f'{name} must be at most {maximum}, got {value!r}')
     return int(value)
 
 
@@ -313,7 +319,7 @@ def run(
     Every argument is checked here: ValueError naming the argument.
     """
     delta = check_delta(delta)
-    realizations = _integer('realizations', realizations, 1)
+    realizations = _integer('realizations', realizations, 1, MAX_REALIZATIONS)
     seed = _integer('seed', config.uncertainty.seed if seed is None else seed, 0)
     workers = _integer('workers', (os.cpu_count() or 1) if workers is None else workers, 1)
     batch = _integer('batch', batch, 1)

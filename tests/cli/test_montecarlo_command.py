@@ -119,6 +119,7 @@ def test_json_and_csv_agree(run_dir):
     [
         (['--delta', '0.7', '--realizations', '2'], r'sqrt\(3/7\)'),
         (['--delta', '0.1', '--realizations', '0'], 'realizations must be an integer >= 1'),
+        (['--delta', '0.1', '--realizations', '1000000000000'], 'realizations must be at most'),
         (['--delta', '0.1', '--realizations', '2', '--duration', '-1'], 'duration must be'),
         (['--delta', '0.1', '--realizations', '2', '--duration', 'nan'], 'duration must be'),
         (['--delta', '0.1', '--realizations', '2', '--workers', '0'], 'workers must be'),

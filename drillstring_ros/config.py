@@ -20,6 +20,7 @@ INF = math.inf
 # Upper bound of the germ dispersion: sqrt((n + 1) / (n + 5)) for the n = 2 germ, below which
 # E{||G^-1||_F^2} is finite (dynamics.germ).
 DELTA_MAX = math.sqrt(3.0 / 7.0)
+NAME = re.compile(r'[\w.+-]{1,40}', re.ASCII)  # a value of a file an error message may show
 
 
 class ConfigError(ValueError):
@@ -193,11 +194,10 @@ class Config:
 
 def _check_number(key: str, value: Any, meta: dict) -> float | int:
     integer = meta.get('integer', False)
-    if isinstance(value, str):
-        try:
-            value = float(value)  # YAML 1.1 reads 1e8 (no dot) as a string
-        except ValueError:
-            pass
+    try:
+        value = float(value) if isinstance(value, str) else value  # YAML 1.1: 1e8 is a string
+    except ValueError:
+        pass
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         kind = 'an integer' if integer else 'a number'
         raise ConfigError(f'{key}: expected {kind}, got {shown(value)}')
@@ -207,8 +207,7 @@ def _check_number(key: str, value: Any, meta: dict) -> float | int:
         raise ConfigError(f'{key}: must be finite, got {shown(value)}')
     lo, hi, lo_open, hi_open = meta['range']
     if (value < lo or (lo_open and value == lo)) or (value > hi or (hi_open and value == hi)):
-        left = '(' if lo_open else '['
-        right = ')' if hi_open else ']'
+        left, right = '(' if lo_open else '[', ')' if hi_open else ']'
         unit = f' {meta["unit"]}' if meta.get('unit') else ''
         raise ConfigError(
             f'{key}: {shown(value)} is outside the allowed range {left}{lo}, {hi}{right}{unit}'
@@ -216,19 +215,11 @@ def _check_number(key: str, value: Any, meta: dict) -> float | int:
     return int(value) if integer else float(value)
 
 
-_NAME = re.compile(r'[A-Za-z0-9_.+-]{1,40}')
-
-
 def shown(value: Any) -> str:
-    """A value of a file as an error message may show it: numbers, booleans and short names as
-    they are, anything else by its kind and size (an error never echoes a file's text)."""
-    if value is None or isinstance(value, bool | int | float):
-        return repr(value)
-    if isinstance(value, str):
-        return repr(value) if _NAME.fullmatch(value) else f'a string of {len(value)} characters'
-    if isinstance(value, dict | list | tuple):
-        return f'a {"mapping" if isinstance(value, dict) else "list"} of {len(value)} items'
-    return f'a {type(value).__name__}'
+    """A file's value as an error may show it (never its text): numbers, short names, sizes."""
+    if isinstance(value, str | dict | list | tuple) and not re.fullmatch(NAME, str(value)):
+        return f'a {type(value).__name__} of length {len(value)}'
+    return repr(value)
 
 
 def _build(cls: type, data: Any, key: str):
@@ -237,9 +228,8 @@ def _build(cls: type, data: Any, key: str):
     known = {f.name: f for f in fields(cls)}
     unknown = sorted(set(data) - set(known))
     if unknown:
-        where = f'{key}.' if key else ''
-        name = unknown[0] if _NAME.fullmatch(str(unknown[0])) else shown(unknown[0])
-        raise ConfigError(f'{where}{name}: unknown key (allowed: {", ".join(known)})')
+        where = (f'{key}.' if key else '') + shown(unknown[0]).strip("'")
+        raise ConfigError(f'{where}: unknown key (allowed: {", ".join(known)})')
     values = {}
     for name, f in known.items():
         sub = f'{key}.{name}' if key else name
@@ -295,10 +285,7 @@ _NESTED = {
 def _merge(base: dict, over: dict) -> dict:
     out = dict(base)
     for k, v in over.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict):
-            out[k] = _merge(out[k], v)
-        else:
-            out[k] = v
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
     return out
 
 
@@ -403,9 +390,7 @@ def config_to_dict(cfg: Config) -> dict:
     def conv(v):
         if dataclasses.is_dataclass(v):
             return {f.name: conv(getattr(v, f.name)) for f in fields(v)}
-        if isinstance(v, tuple):
-            return [conv(x) for x in v]
-        return v
+        return [conv(x) for x in v] if isinstance(v, tuple) else v
 
     return conv(cfg)
 

@@ -29,12 +29,19 @@ def borehole_lines(rr, info: RunInfo, exaggeration: float, rings: int = 9, sides
     return rr.LineStrips3D(strips, colors=[(150, 170, 200)], radii=0.002 * radius)
 
 
-def default_blueprint(rrb, exaggeration: float):
-    """Plots on the left, the 3D string, the profile along the string and events on the right."""
+def default_blueprint(rrb, info: RunInfo, exaggeration: float):
+    """Plots on the left, the 3D string, the profile along the string and events on the right.
 
-    def plot(name: str, *entities: str):
-        return rrb.TimeSeriesView(name=name, origin='/', contents=list(entities))
+    The colours of the series are drawn on rerun's dark background (none near black). The
+    speeds plot opens on -0.2 to 2 times the initial top speed (the stick-slip range, with
+    its tick labels; zoom and pan stay free). The 3D view looks at the middle of the string
+    from 1.3 string lengths away, so the whole string and borehole are in the frame.
+    """
 
+    def plot(name: str, *entities: str, axis_y=None):
+        return rrb.TimeSeriesView(name=name, origin='/', contents=list(entities), axis_y=axis_y)
+
+    speed = max(float(info.config.get('operation', {}).get('top_speed', 0.0)), 1.0)
     left = rrb.Vertical(
         plot(
             'Speeds (rad/s)',
@@ -42,6 +49,7 @@ def default_blueprint(rrb, exaggeration: float):
             'top_drive/speed',
             'top_drive/setpoint',
             'top_drive/command',
+            axis_y=rrb.ScalarAxis(range=(-0.2 * speed, 2.0 * speed), zoom_lock=False),
         ),
         plot('ROP (m/s)', 'bit/rop'),
         plot('WOB (N)', 'bit/wob', 'metrics/mean_wob', 'drawworks/command'),
@@ -52,11 +60,22 @@ def default_blueprint(rrb, exaggeration: float):
             'metrics/severity',
             'metrics/stall_fraction',
         ),
+        row_shares=[2, 1, 1, 1, 1, 1],
+    )
+    length = float(info.node_x[-1] - info.node_x[0])
+    middle = (0.0, 0.0, -float(info.node_x[0]) - length / 2.0)
+    distance = 1.3 * length
+    eye = rrb.EyeControls3D(
+        kind=rrb.Eye3DKind.Orbital,
+        position=(distance * math.cos(0.5), distance * math.sin(0.5), middle[2]),
+        look_target=middle,
+        eye_up=(0.0, 0.0, 1.0),
     )
     right = rrb.Vertical(
         rrb.Spatial3DView(
             name=f'String in the borehole (lateral x{exaggeration:g})',
             origin='scene',
+            eye_controls=eye,
         ),
         rrb.BarChartView(
             name='Radial displacement along the string (m vs x m)',

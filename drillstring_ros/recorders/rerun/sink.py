@@ -67,7 +67,7 @@ SERIES = {
     'bit/tob': ('torque', 'TOB (N m)', (200, 60, 160)),
     'bit/depth': ('depth', 'depth drilled (m)', (120, 120, 120)),
     'top_drive/speed': ('top_speed', 'top-drive speed (rad/s)', (40, 120, 220)),
-    'top_drive/setpoint': ('top_setpoint', 'top-drive setpoint (rad/s)', (20, 20, 20)),
+    'top_drive/setpoint': ('top_setpoint', 'top-drive setpoint (rad/s)', (250, 200, 40)),
     'top_drive/torque': ('top_torque', 'top-drive torque (N m)', (240, 160, 30)),
     'top_drive/hook_load': ('hook_load', 'hook load (N)', (100, 60, 180)),
 }
@@ -79,7 +79,7 @@ METRIC_SERIES = {
     'metrics/mean_wob': ('mean WOB (N)', (60, 110, 220)),
     'metrics/mean_surface_torque': ('mean surface torque (N m)', (240, 160, 30)),
     'metrics/mse': ('MSE (Pa)', (120, 120, 120)),
-    'metrics/window': ('window (s)', (20, 20, 20)),
+    'metrics/window': ('window (s)', (200, 200, 200)),
 }
 LATERAL_SERIES = {
     'lateral/max_radial': ('max radial displacement (m)', (230, 80, 40)),
@@ -174,7 +174,7 @@ class RerunSink(GuardedSink):
             rec.connect_grpc(f'rerun+http://127.0.0.1:{self.port}/proxy')
         else:
             rec.connect_grpc(self.addr)
-        blueprint = default_blueprint(rrb, self.exaggeration)
+        blueprint = default_blueprint(rrb, info, self.exaggeration)
         rec.send_blueprint(blueprint, make_active=False, make_default=True)
         self._log_static(info)
 
@@ -257,12 +257,12 @@ class RerunSink(GuardedSink):
             self._log(entity, rr.SeriesLines(names=name, colors=[color]), static=True)
         self._log(
             'drawworks/command',
-            rr.SeriesPoints(names='accepted WOB command (N)', colors=[(20, 20, 20)]),
+            rr.SeriesPoints(names='accepted WOB command (N)', colors=[(230, 230, 230)]),
             static=True,
         )
         self._log(
             'top_drive/command',
-            rr.SeriesPoints(names='accepted command (rad/s)', colors=[(20, 20, 20)]),
+            rr.SeriesPoints(names='accepted command (rad/s)', colors=[(230, 230, 230)]),
             static=True,
         )
         self._log('lateral/gap', rr.BarChart(np.asarray(info.gap), abscissa=self._x), static=True)

@@ -26,7 +26,7 @@ def stamp_of(topic: str, msg):
     standard views)."""
     if topic == '/clock':
         return msg.clock
-    if topic == '/tf_static':
+    if topic in ('/tf_static', '/tf'):
         return msg.transforms[0].header.stamp
     if topic == '/drillstring/shape':
         return msg.markers[0].header.stamp

@@ -92,6 +92,7 @@ DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', globa
 # The standard views, latched (transient local): /tf_static once, the shape at the lateral rate.
 SHAPE = Topic('/drillstring/shape', 'visualization_msgs/msg/MarkerArray', transient_local=True)
 TF_STATIC = Topic('/tf_static', 'tf2_msgs/msg/TFMessage', transient_local=True, global_name=True)
+TF = Topic('/tf', 'tf2_msgs/msg/TFMessage', global_name=True)  # the moving frames, lateral rate
 TOPICS = (
     BIT_STATE,
     TOP_DRIVE_STATE,
@@ -104,6 +105,7 @@ TOPICS = (
     DIAGNOSTICS,
     SHAPE,
     TF_STATIC,
+    TF,
 )
 # Channels of the controls testbed (WOB command, stick-slip metrics).
 CONTROL_TOPICS = (WOB_CMD, METRICS)

@@ -1,13 +1,17 @@
-"""The standard views of the rig as values, without ROS: the static frames of /tf_static and
-the string's shape on drillstring/shape, and the frames as a message in mapping form (for the
-MCAP encoder; the shape's CDR is :class:`drillstring_ros.messages.cdr.Markers`). The node
-builds its messages from the same values.
+"""The standard views of the rig as values, without ROS: the static frames of /tf_static, the
+moving ones of /tf, the string's shape on drillstring/shape, and the frames as a message in
+mapping form (for the MCAP encoder; the shape's CDR is
+:class:`drillstring_ros.messages.cdr.Markers`). The node builds its messages from the same values.
 
 Frames: ``rig`` is z up with its origin at the top of the string; ``drillstring`` (x down
 along the string, the frame of the lateral profile) is ``rig`` turned +90 degrees about y;
 ``top_drive`` is ``drillstring``; ``bit`` is ``drillstring`` moved to the bit (x = the string's
-length). The shape is a visualization_msgs/MarkerArray in the ``drillstring`` frame, true
-scale: the string as a line strip through its nodes and the borehole as a cylinder around x.
+length). On /tf (at the lateral rate) two frames move: ``top_drive_rotor`` in ``top_drive``
+turned about x by the top drive's angle, and ``bit_rotor`` in ``bit`` moved down x by the
+depth drilled and turned by the bit's angle; the angles are the speeds integrated over the
+samples (trapezoids) and restart at a reset. The shape is a visualization_msgs/MarkerArray in
+the ``drillstring`` frame, true scale: the string as a line strip through its nodes and the
+borehole as a cylinder around x.
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drillstring_ros.messages import schemas
+from drillstring_ros.stream import Sample
 
 FRAME_RIG = 'rig'
 STRING_WIDTH = 0.1  # m, line width of the string's line strip
@@ -26,6 +31,7 @@ BOREHOLE_COLOR = (0.5, 0.5, 0.6, 0.25)
 # x down: the rig frame (z up) turned +90 degrees about its y axis.
 DOWN = (0.0, math.sin(math.pi / 4), 0.0, math.cos(math.pi / 4))  # quaternion x, y, z, w
 IDENTITY = (0.0, 0.0, 0.0, 1.0)
+TAU = 2.0 * math.pi
 # visualization_msgs/Marker types.
 CYLINDER, LINE_STRIP = 3, 4
 
@@ -65,6 +71,42 @@ def static_frames(length: float) -> list[Frame]:
         Frame(schemas.FRAME_STRING, schemas.FRAME_TOP_DRIVE, 0.0, IDENTITY),
         Frame(schemas.FRAME_STRING, schemas.FRAME_BIT, float(length), IDENTITY),
     ]
+
+
+FRAME_TOP_ROTOR = 'top_drive_rotor'
+FRAME_BIT_ROTOR = 'bit_rotor'
+
+
+def about_x(angle: float) -> Quaternion:
+    """The unit quaternion of a turn by ``angle`` (rad) about x."""
+    return (math.sin(angle / 2.0), 0.0, 0.0, math.cos(angle / 2.0))
+
+
+class Rotations:
+    """The top drive's and the bit's angles (rad), integrated from the speeds of successive
+    samples; a sample earlier than the last one (a reset) starts them again from 0."""
+
+    def __init__(self) -> None:
+        self.top = 0.0
+        self.bit = 0.0
+        self._last: Sample | None = None
+
+    def add(self, sample: Sample) -> None:
+        """Advance the angles to ``sample``."""
+        last, self._last = self._last, sample
+        if last is None or sample.time < last.time:
+            self.top = self.bit = 0.0
+            return
+        dt = sample.time - last.time
+        self.top = math.remainder(self.top + 0.5 * (last.top_speed + sample.top_speed) * dt, TAU)
+        self.bit = math.remainder(self.bit + 0.5 * (last.bit_speed + sample.bit_speed) * dt, TAU)
+
+    def frames(self, sample: Sample) -> list[Frame]:
+        """The moving frames at ``sample`` (the last one added)."""
+        return [
+            Frame(schemas.FRAME_TOP_DRIVE, FRAME_TOP_ROTOR, 0.0, about_x(self.top)),
+            Frame(schemas.FRAME_BIT, FRAME_BIT_ROTOR, float(sample.depth), about_x(self.bit)),
+        ]
 
 
 def string_shapes(

@@ -162,6 +162,7 @@ class SimNode(Node):
     def _publish(self, sample: Sample, lateral: bool) -> None:
         sim = self._loop.sim
         ns = self._out.sample(sample, lateral, sim.node_positions)
+        self._views.sample(ns, sample, lateral)
         if lateral:
             radius = sim.config.geometry.borehole_diameter / 2.0
             self._views.lateral(ns, sample, sim.node_positions, radius)

@@ -36,6 +36,7 @@ LIVE = {
     '/diagnostics',
     '/drillstring/shape',
     '/tf_static',
+    '/tf',
 }
 
 # Subscribes to every topic of the node (depth 10000, reliable; the latched views transient
@@ -60,7 +61,7 @@ TYPES = {
     '/top_drive/setpoint': TopDriveCommand, '/top_drive/speed_cmd': TopDriveCommand,
     '/drillstring/lateral': LateralDisplacement, '/clock': Clock, '/diagnostics': DiagnosticArray,
     '/drawworks/wob_cmd': WobCommand, '/drillstring/metrics': StickSlipMetrics,
-    '/tf_static': TFMessage, '/drillstring/shape': MarkerArray,
+    '/tf_static': TFMessage, '/drillstring/shape': MarkerArray, '/tf': TFMessage,
 }
 LATCHED = ('/tf_static', '/drillstring/shape')
 rclpy.init()
@@ -181,7 +182,7 @@ def recording(path) -> tuple[dict, dict[str, list]]:
                 what = [msg.header.frame_id, repr(msg.speed)]
             elif topic == '/drawworks/wob_cmd':
                 what = [msg.header.frame_id, repr(msg.wob)]
-            elif topic == '/tf_static':
+            elif topic in ('/tf_static', '/tf'):
                 what = [transform(t) for t in msg.transforms]
             elif topic == '/drillstring/shape':
                 what = [marker(m) for m in msg.markers]
@@ -260,7 +261,7 @@ def test_the_recording_holds_the_live_topics_and_messages(tmp_path, ros_env, ins
     assert recorded['/drawworks/wob_cmd'][0][1] == 43 * 10**9 + 6
     # the latched views: /tf_static once at the start, a MarkerArray with each profile, as
     # the subscriber received them field for field
-    for topic in ('/tf_static', '/drillstring/shape'):
+    for topic in ('/tf_static', '/drillstring/shape', '/tf'):
         assert [w for _, w in live[topic]] == [w for _, _, w in recorded[topic]], topic
     assert len(recorded['/tf_static']) == 1 and recorded['/tf_static'][0][0] == origin
     assert len(recorded['/drillstring/shape']) == len(recorded['/drillstring/lateral'])

@@ -5,6 +5,7 @@ drillstring/lateral."""
 from __future__ import annotations
 
 import json
+import math
 import sys
 import types
 
@@ -35,7 +36,7 @@ rclpy.init()
 node = rclpy.create_node('viewer')
 latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-tf, markers, laterals = [], [], []
+tf, markers, laterals, moving = [], [], [], []
 
 def ns(t):
     return t.sec * 1_000_000_000 + t.nanosec
@@ -53,23 +54,30 @@ def on_markers(msg):
                      [m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z,
                       m.pose.orientation.w]] for m in msg.markers])
 
+def on_moving(msg):
+    moving.extend([ns(t.header.stamp), t.header.frame_id, t.child_frame_id,
+                   t.transform.translation.x, [t.transform.rotation.x, t.transform.rotation.w]]
+                  for t in msg.transforms)
+
 def on_lateral(msg):
     laterals.append([ns(msg.header.stamp), list(msg.x), list(msg.y), list(msg.z)])
 
 node.create_subscription(TFMessage, '/tf_static', on_tf, latched)
 node.create_subscription(MarkerArray, 'drillstring/shape', on_markers, 1000)
 node.create_subscription(LateralDisplacement, 'drillstring/lateral', on_lateral, 1000)
+node.create_subscription(TFMessage, '/tf', on_moving, 1000)
 executor = SingleThreadedExecutor()
 executor.add_node(node)
 threading.Thread(target=executor.spin, daemon=True).start()
 pause = node.create_client(SetBool, 'drillstring_sim/pause')
 assert pause.wait_for_service(timeout_sec=60)
-while not tf or node.count_publishers('drillstring/shape') == 0:
+while not tf or not node.count_publishers('drillstring/shape') or not node.count_publishers('/tf'):
     time.sleep(0.05)
 future = pause.call_async(SetBool.Request(data=False))
 while node.count_publishers('drillstring/shape') > 0:  # until the node has ended
     time.sleep(0.05)
-print(json.dumps({'tf': tf, 'markers': markers, 'laterals': laterals}), flush=True)
+print(json.dumps({'tf': tf, 'markers': markers, 'laterals': laterals, 'moving': moving}),
+      flush=True)
 executor.shutdown(timeout_sec=2)
 os._exit(0)
 """
@@ -124,6 +132,24 @@ def test_tf_static_and_markers_from_a_subscriber_process(ros_env, installed_pack
         assert (hns, htype, hframe, hstamp) == ('borehole', 3, 'drillstring', stamp)
         assert (centre, dx, dy, dz) == pytest.approx((length / 2, 2 * radius, 2 * radius, length))
         np.testing.assert_allclose(rotate(q, np.array([0, 0, 1.0])), [1, 0, 0], atol=1e-12)
+    # /tf at each lateral profile: the rotors; with no command the top drive turns at its
+    # initial speed, so its angle is that speed times the time, and the bit goes down
+    moving = got['moving']
+    assert [m[0] for m in moving[0::2]] == [lateral[0] for lateral in laterals]
+    assert {(m[1], m[2]) for m in moving} == {
+        ('top_drive', 'top_drive_rotor'),
+        ('bit', 'bit_rotor'),
+    }
+    depths = []
+    for stamp, parent, _, x, (qx, qw) in moving:
+        angle = 2.0 * math.atan2(qx, qw)
+        if parent == 'top_drive':
+            expected = CFG.operation.top_speed * stamp * 1e-9
+            assert math.remainder(angle - expected, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
+            assert x == 0.0
+        else:
+            depths.append(x)
+    assert depths[0] == 0.0 and depths == sorted(depths) and depths[-1] > 0.0
 
 
 class FakeNode:

@@ -117,6 +117,7 @@ class McapSink(GuardedSink):
         self._setpoint: float | None = None
         self._info: RunInfo | None = None
         self._markers: cdr.Markers | None = None
+        self._rotations = views.Rotations()
 
     @property
     def counts(self) -> dict[str, int]:
@@ -166,8 +167,12 @@ class McapSink(GuardedSink):
         ns = self._ns(sample.time)
         self._put(sc.BIT_STATE, ns, cdr.bit_state(ns, sample))
         self._put(sc.TOP_DRIVE_STATE, ns, cdr.top_drive_state(ns, sample))
+        self._rotations.add(sample)
         if lateral:
             self._put(sc.LATERAL, ns, cdr.lateral(ns, self._info.node_x, sample))
+            if sc.TF.name in self._channels:
+                frames = self._rotations.frames(sample)
+                self._encode(sc.TF, ns, views.tf_message(ros_time(ns), frames))
             if sc.SHAPE.name in self._channels:
                 shape = self._markers.encode(ns, sample.lateral_y, sample.lateral_z)
                 self._put(sc.SHAPE, ns, shape)

@@ -116,6 +116,7 @@ def test_rosbags_reads_every_message(tmp_path):
         '/diagnostics': int(DURATION),
         '/drillstring/shape': n_lat,
         '/tf_static': 1,
+        '/tf': n_lat,
     }
     connections, messages = rosbags_messages(path)
     assert {c.topic: c.msgtype for c in connections} == {t.name: t.msgtype for t in sc.TOPICS}
@@ -170,6 +171,47 @@ def test_rosbags_reads_every_message(tmp_path):
     assert (sent.wob, refused.wob, refused.header.frame_id) == (1.5e5, -1.0, 'drawworks/rejected')
     assert t_wob == commands[0][0]
     check_views(by_topic, info)
+    check_moving_frames(by_topic['/tf'], [e.sample for e in samples])
+
+
+def check_moving_frames(tf: list, samples: list) -> None:
+    """/tf at each lateral sample: the rotors turned by the speeds' integral (numpy's
+    trapezoids over the samples so far), the bit's moved down by the depth drilled."""
+    times = np.array([s.time for s in samples])
+    bit = np.concatenate(
+        [
+            [0.0],
+            np.cumsum(
+                np.diff(times)
+                * 0.5
+                * np.convolve([s.bit_speed for s in samples], [1.0, 1.0], 'valid')
+            ),
+        ]
+    )
+    top = np.concatenate(
+        [
+            [0.0],
+            np.cumsum(
+                np.diff(times)
+                * 0.5
+                * np.convolve([s.top_speed for s in samples], [1.0, 1.0], 'valid')
+            ),
+        ]
+    )
+    by_time = {round(s.time * 1e9): i for i, s in enumerate(samples)}
+    for t, msg in tf:
+        i = by_time[t]
+        rotor_top, rotor_bit = msg.transforms
+        assert (rotor_top.header.frame_id, rotor_top.child_frame_id) == (
+            'top_drive',
+            'top_drive_rotor',
+        )
+        assert (rotor_bit.header.frame_id, rotor_bit.child_frame_id) == ('bit', 'bit_rotor')
+        assert rotor_bit.transform.translation.x == samples[i].depth
+        for frame, angle in ((rotor_top, top[i]), (rotor_bit, bit[i])):
+            q = frame.transform.rotation
+            turned = 2.0 * math.atan2(q.x, q.w)
+            assert math.remainder(turned - angle, 2.0 * math.pi) == pytest.approx(0.0, abs=1e-9)
 
 
 def check_views(by_topic: dict[str, list], info) -> None:
@@ -515,6 +557,7 @@ def test_close_requested_inside_a_write_runs_after_it(tmp_path):
     assert sorted({topic for topic, _, _ in messages}) == sorted(
         [
             '/tf_static',
+            '/tf',
             '/bit/state',
             '/top_drive/state',
             '/drillstring/lateral',
@@ -523,7 +566,7 @@ def test_close_requested_inside_a_write_runs_after_it(tmp_path):
             '/clock',
         ]
     )
-    assert len(messages) == 7
+    assert len(messages) == 8
 
 
 def string_markers(stamp, sample, node_x: np.ndarray, borehole_radius: float):

@@ -20,10 +20,19 @@ COMMANDS = {
 }
 
 
+EXIT_CODES = (
+    'Exit codes: 0 done, 2 bad input or options (one line on stderr), 130 interrupted; '
+    'simulate: 3 the solver failed, 4 a recording failed mid-run; replay: 4 its recorder '
+    'failed; modes: 141 when the reader of its output went away. COMMAND --help for each.'
+)
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The argument parser; only ``command``'s module is imported (all when None)."""
     parser = argparse.ArgumentParser(
-        prog='drillstring', description='Stochastic nonlinear drill-string simulator (offline).'
+        prog='drillstring',
+        description='Stochastic nonlinear drill-string simulator (offline).',
+        epilog=EXIT_CODES,
     )
     parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
     sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)

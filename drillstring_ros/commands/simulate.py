@@ -1,4 +1,7 @@
-"""One run of the drill-string model as fast as possible, optionally recorded (MCAP, rerun)."""
+"""One run of the drill-string model as fast as possible, optionally recorded (MCAP, rerun).
+Exit codes: 0 done, 2 bad input (one line on stderr), 3 the solver failed, 4 a recording
+failed mid-run (a full disk: the MCAP stays complete and readable up to shortly before it).
+"""
 
 from __future__ import annotations
 

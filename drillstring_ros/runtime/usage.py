@@ -13,7 +13,7 @@ from collections.abc import Iterable, Sequence
 from drillstring_ros.messages import schemas
 from drillstring_ros.runtime.options import NOW, RESET, SPECS, ParamSpec
 
-EXIT_STARTUP = 2  # a bad parameter, configuration or path at start-up
+EXIT_OK, EXIT_STARTUP = 0, 2  # a controller's: shut down by a signal, a bad start-up
 
 HELP_FLAGS = ('-h', '--help')
 WIDTH = 99
@@ -25,17 +25,6 @@ SERVICES = (
     ('~/reset', 'std_srvs/srv/Trigger', 'a new realization from the initial state'),
     ('~/pause', 'std_srvs/srv/SetBool', 'pause (true) or resume (false) the stepping'),
     ('~/step', 'drillstring_msgs/srv/Step', 'advance N control periods while paused'),
-)
-# Exit codes of the node (and of ``drillstring simulate``).
-EXIT_CODES = (
-    (0, 'normal end (duration reached, SIGINT or SIGTERM)'),
-    (1, 'the solver failed'),
-    (2, 'a bad parameter, configuration or recording path at start-up'),
-    (
-        4,
-        'the run completed but a recording failed mid-run (disk full): the file is readable '
-        'up to the error',
-    ),
 )
 
 
@@ -76,6 +65,19 @@ def topic_lines(topics: Iterable[schemas.Topic]) -> list[str]:
 def sim_usage() -> str:
     """The usage text of the simulator node (``drillstring-sim``, ``ros2 run drillstring_ros
     sim``)."""
+    from drillstring_ros.recorders.output import EXIT_RECORDING
+    from drillstring_ros.runtime.stepping import EXIT_SOLVER
+
+    exit_codes = (
+        (EXIT_OK, 'normal end (duration reached, SIGINT or SIGTERM)'),
+        (EXIT_SOLVER, 'the solver failed'),
+        (EXIT_STARTUP, 'a bad parameter, configuration or recording path at start-up'),
+        (
+            EXIT_RECORDING,
+            'the run completed but a recording failed mid-run (disk full): the MCAP stays '
+            'complete and readable up to shortly before the error',
+        ),
+    )
     published = [t for t in schemas.TOPICS if t not in SUBSCRIBED]
     lines = [
         'usage: drillstring-sim [-h] [--ros-args [-p NAME:=VALUE ...] [--params-file FILE] '
@@ -101,7 +103,7 @@ def sim_usage() -> str:
         *(f'  {name:<24} {kind}: {text}' for name, kind, text in SERVICES),
         '',
         'Exit codes:',
-        *(f'  {code}  {text}' for code, text in EXIT_CODES),
+        *(f'  {code}  {text}' for code, text in exit_codes),
     ]
     return '\n'.join(lines) + '\n'
 

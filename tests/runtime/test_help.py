@@ -49,6 +49,8 @@ def test_node_executables_print_usage_and_start_nothing(
     for service, _, _ in SERVICES:
         assert f'  {service} ' in done.stdout
     assert 'drillstring recover' in done.stdout
+    for code in ('0', '1', '2', '4'):  # every exit code of the node
+        assert f'\n  {code}  ' in done.stdout
 
 
 @pytest.mark.parametrize('command', [None, *COMMANDS])

@@ -19,22 +19,25 @@ HELP_FLAGS = ('-h', '--help')
 WIDTH = 99
 WHEN = {NOW: 'applies at once', RESET: 'applies at the next ~/reset', 'start': 'read-only'}
 # The topics the node subscribes to; it publishes the others of schemas.TOPICS.
-SUBSCRIBED = (schemas.SPEED_CMD, schemas.WOB_CMD)
+SUBSCRIBED = (schemas.SPEED_CMD, schemas.WOB_CMD, schemas.BLOCK_CMD)
 # The node's services beside rclpy's parameter services: name, type, what it does.
 SERVICES = (
     ('~/reset', 'std_srvs/srv/Trigger', 'a new realization from the initial state'),
     ('~/pause', 'std_srvs/srv/SetBool', 'pause (true) or resume (false) the stepping'),
     ('~/step', 'drillstring_msgs/srv/Step', 'advance N control periods while paused'),
-)
-# Exit codes of the node (and of ``drillstring simulate``).
-EXIT_CODES = (
-    (0, 'normal end (duration reached, SIGINT or SIGTERM)'),
-    (1, 'the solver failed'),
-    (2, 'a bad parameter, configuration or recording path at start-up'),
+    ('~/get_simulator_features', 'simulation_interfaces/srv/GetSimulatorFeatures', 'features'),
+    ('~/get_simulation_state', 'simulation_interfaces/srv/GetSimulationState', 'the state'),
     (
-        4,
-        'the run completed but a recording failed mid-run (disk full): the file is readable '
-        'up to the error',
+        '~/set_simulation_state',
+        'simulation_interfaces/srv/SetSimulationState',
+        'play, pause, stop, quit',
+    ),
+    ('~/step_simulation', 'simulation_interfaces/srv/StepSimulation', 'N control periods, paused'),
+    ('~/reset_simulation', 'simulation_interfaces/srv/ResetSimulation', 'reset time and/or state'),
+    (
+        '~/simulate_steps',
+        'simulation_interfaces/action/SimulateSteps',
+        'the action: steps with feedback',
     ),
 )
 
@@ -76,6 +79,19 @@ def topic_lines(topics: Iterable[schemas.Topic]) -> list[str]:
 def sim_usage() -> str:
     """The usage text of the simulator node (``drillstring-sim``, ``ros2 run drillstring_ros
     sim``)."""
+    from drillstring_ros.recorders.output import EXIT_RECORDING
+    from drillstring_ros.runtime.stepping import EXIT_SOLVER
+
+    exit_codes = (
+        (EXIT_OK, 'normal end (duration reached, SIGINT or SIGTERM)'),
+        (EXIT_SOLVER, 'the solver failed'),
+        (EXIT_STARTUP, 'a bad parameter, configuration or recording path at start-up'),
+        (
+            EXIT_RECORDING,
+            'the run completed but a recording failed mid-run (disk full): the MCAP stays '
+            'complete and readable up to shortly before the error',
+        ),
+    )
     published = [t for t in schemas.TOPICS if t not in SUBSCRIBED]
     lines = [
         'usage: drillstring-sim [-h] [--ros-args [-p NAME:=VALUE ...] [--params-file FILE] '
@@ -101,7 +117,7 @@ def sim_usage() -> str:
         *(f'  {name:<24} {kind}: {text}' for name, kind, text in SERVICES),
         '',
         'Exit codes:',
-        *(f'  {code}  {text}' for code, text in EXIT_CODES),
+        *(f'  {code}  {text}' for code, text in exit_codes),
     ]
     return '\n'.join(lines) + '\n'
 

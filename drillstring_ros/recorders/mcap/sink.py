@@ -22,14 +22,12 @@ processes until ``close()``: ``open()`` claims it, ``start`` truncates it and wr
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import stat
 import time
 from pathlib import Path
 
-import numpy as np
 import yaml
 from mcap_ros2._dynamic import serialize_dynamic
 
@@ -39,13 +37,13 @@ from drillstring_ros.messages.sample_messages import SampleEncoder
 from drillstring_ros.messages.sensors import RigTopics
 from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.recorders.mcap.index import PackedChunkIndexes
+from drillstring_ros.recorders.mcap.metadata import METADATA_NAME, run_metadata
 from drillstring_ros.recorders.mcap.writer import ChunkWriter
 from drillstring_ros.recorders.output import OutputFile
 from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample
 
 # RMW_DURATION_INFINITE as rosbag2 Jazzy writes it.
 INFINITE = {'sec': 9223372036, 'nsec': 854775807}
-METADATA_NAME = 'drillstring'
 
 
 def qos_yaml(topic: sc.Topic) -> str:
@@ -115,6 +113,7 @@ class McapSink(GuardedSink):
         self._info: RunInfo | None = None
         self._markers: cdr.Markers | None = None
         self._rig: RigTopics | None = None
+        self._rotations = views.Rotations()
 
     @property
     def counts(self) -> dict[str, int]:
@@ -163,13 +162,18 @@ class McapSink(GuardedSink):
     @guarded
     def write(self, sample: Sample, lateral: bool) -> None:
         """Record one published sample: its messages (:mod:`~drillstring_ros.messages.
-        sample_messages`), with a lateral profile the string's shape, and the rig's topics."""
+        sample_messages`), with a lateral profile the string's shape and the dynamic frames,
+        and the rig's topics."""
         out = self._encoder.encode(sample, lateral, self._info.node_x, self.clock)
         ns = out.ns
         self._put(sc.BIT_STATE, ns, out.bit)
         self._put(sc.TOP_DRIVE_STATE, ns, out.top)
+        self._rotations.add(sample)
         if out.lateral is not None:
             self._put(sc.LATERAL, ns, out.lateral)
+            if sc.TF.name in self._channels:
+                frames = self._rotations.frames(sample)
+                self._encode(sc.TF, ns, views.tf_message(ros_time(ns), frames))
             if sc.SHAPE.name in self._channels:
                 shape = self._markers.encode(ns, sample.lateral_y, sample.lateral_z)
                 self._put(sc.SHAPE, ns, shape)
@@ -357,43 +361,3 @@ def diagnostic_array(ns: int, values: DiagnosticValues, node: str) -> dict:
         for what, fields in sc.split_statuses(values).items()
     ]
     return {'header': std_header(ns, ''), 'status': statuses}
-
-
-def run_metadata(info: RunInfo) -> dict[str, str]:
-    """The MCAP metadata record of a run: configuration (YAML), seed, delta, version, geometry."""
-    return {
-        'config': yaml.safe_dump(info.config, sort_keys=False),
-        'seed': str(info.seed),
-        'delta': repr(float(info.delta)),
-        'realization': str(info.realization),
-        'version': info.version,
-        'node_x': json.dumps([float(v) for v in info.node_x]),
-        'gap': json.dumps([float(v) for v in info.gap]),
-        'borehole_radius': repr(float(info.borehole_radius)),
-        'publish_rate': repr(float(info.publish_rate)),
-        'lateral_rate': repr(float(info.lateral_rate)),
-        'topic_names': json.dumps(info.topic_names),
-        'node_name': info.node_name,
-        'stamp_origin': str(info.stamp_origin),
-        'buckling_wob': repr(float(info.buckling_wob)),
-    }
-
-
-def run_info_from_metadata(data: dict[str, str]) -> RunInfo:
-    """Inverse of :func:`run_metadata`."""
-    return RunInfo(
-        config=yaml.safe_load(data['config']) or {},
-        seed=int(data['seed']),
-        delta=float(data['delta']),
-        realization=int(data['realization']),
-        version=data['version'],
-        node_x=np.array(json.loads(data['node_x']), dtype=float),
-        gap=np.array(json.loads(data['gap']), dtype=float),
-        borehole_radius=float(data['borehole_radius']),
-        publish_rate=float(data['publish_rate']),
-        lateral_rate=float(data['lateral_rate']),
-        topic_names=json.loads(data.get('topic_names', '{}')),
-        node_name=data.get('node_name', RunInfo.node_name),
-        stamp_origin=int(data.get('stamp_origin', '0')),
-        buckling_wob=float(data.get('buckling_wob', 'inf')),
-    )

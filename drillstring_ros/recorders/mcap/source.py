@@ -22,7 +22,7 @@ from mcap.reader import NonSeekingReader, make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from drillstring_ros.messages import schemas as sc
-from drillstring_ros.recorders.mcap.sink import METADATA_NAME, run_info_from_metadata
+from drillstring_ros.recorders.mcap.metadata import METADATA_NAME, run_info_from_metadata
 from drillstring_ros.stream import (
     METRIC_FIELDS,
     BlockCommand,

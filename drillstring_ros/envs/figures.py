@@ -6,12 +6,11 @@ from collections.abc import Sequence
 
 from matplotlib.figure import Figure
 
-from drillstring_ros.envs.tuning import Iteration
 
-
-def plot_tuning(result: Sequence[Iteration], path: str) -> None:
+def plot_tuning(result: Sequence, path: str) -> None:
     """Episode return of the mean policy and of the best candidate per iteration, and the mean
-    policy's severity, as a PNG at ``path``."""
+    policy's severity, as a PNG at ``path``; ``result`` the tuning's iterations (each with
+    ``reward``, ``best`` and ``severity``: ``envs.tuning.Iteration``)."""
     k = range(len(result))
     fig = Figure(figsize=(7, 5))
     top, bottom = fig.subplots(2, 1, sharex=True)

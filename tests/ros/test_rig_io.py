@@ -167,7 +167,7 @@ def test_the_autodriller_node_tags_and_holds_100_kn_in_lockstep(start_process, r
 def test_the_driller_schedule_learns_the_block_velocity():
     import yaml
 
-    from drillstring_ros.ros.driller import ScheduleError, parse_schedule
+    from drillstring_ros.controllers.driller import ScheduleError, parse_schedule
 
     schedule = parse_schedule(
         yaml.safe_load(

@@ -51,7 +51,14 @@ def seeking(path: Path) -> list[tuple[str, int, bytes]]:
         ]
 
 
-@pytest.mark.parametrize('keep', [0.3, 0.55, 0.8, 0.97])
+def summary_start(data: bytes) -> int:
+    """The offset of a complete MCAP file's summary section, read from its footer record
+    (opcode, length, summary_start, summary_offset_start, summary_crc; then the magic)."""
+    footer = data[-8 - 29 :]
+    return int.from_bytes(footer[9:17], 'little')
+
+
+@pytest.mark.parametrize('keep', [0.3, 0.55, 0.8, 0.97, 0.995])
 def test_a_cut_off_file_is_recovered_up_to_its_last_whole_chunk(tmp_path, keep):
     full = recording(tmp_path / 'full.mcap')
     data = full.read_bytes()
@@ -63,7 +70,7 @@ def test_a_cut_off_file_is_recovered_up_to_its_last_whole_chunk(tmp_path, keep):
     assert readable, 'the cut kept no whole chunk'
     out = tmp_path / 'fixed.mcap'
     result = recover(cut, out)
-    if keep < 0.9:
+    if len(cut.read_bytes()) < summary_start(data):
         assert not result.complete and 'cut-off' in result.stopped
     else:  # cut in the summary: every message is there
         assert result.complete and readable == in_order(full)

@@ -80,7 +80,9 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
     tol, max_iter = model.solver.tolerance, model.solver.max_iterations
     Q, V, A, fields, slots = state.q, state.v, state.a, state.fields, state.slots
     touching, drive = state.touching, state.drive
-    modes = model.forces.modes
+    tables, rig = model.forces, model.rig  # (fields read once: not in the loops)
+    modes = tables.modes
+    mass, damping_blocks, solution = ops.mass, ops.damping, ops.solution
     R, nq = Q.shape
     nn = touching.shape[1]
     new_touching = np.zeros(touching.shape, dtype=np.bool_)
@@ -125,7 +127,7 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
         for j in range(m):
             r = live[j]
             new_speed[j], static_wob[j], theta[j] = begin_step(
-                slots[r], drive[r], new_drive[r], model.rig, dt
+                slots[r], drive[r], new_drive[r], rig, dt
             )
             step_history(Q[r], V[r], A[r], newmark, dt, bit_rows, terms[j], qk[j], bit_terms[j])
             row = fields[r]  # its q, v, a fields
@@ -140,8 +142,8 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
             iters[j] = 0
             going[j] = True
             done[j] = False
-        block_rows_into(ops.mass, modes, terms[:m, 1], history[:m], wk)
-        block_rows_into(ops.damping, modes, terms[:m, 2], damping[:m], wk)
+        block_rows_into(mass, modes, terms[:m, 1], history[:m], wk)
+        block_rows_into(damping_blocks, modes, terms[:m, 2], damping[:m], wk)
         for j in range(m):
             for i in range(nq):
                 history[j, i] += damping[j, i]
@@ -159,13 +161,11 @@ def run_batch_steps(n_steps, dt, model, law, germs, state, counters, failed):
                     nd_k[j], row[0], row[1], row[2], nd_vh[j], newmark, dt, dvk[i], dak[i]
                 )
             wa = scratch_rows(work, na)
-            nodal_forces_rows_into(
-                dk[:na], dvk[:na], dak[:na], model.forces, nt[:na], forces[:na], wa
-            )
+            nodal_forces_rows_into(dk[:na], dvk[:na], dak[:na], tables, nt[:na], forces[:na], wa)
             for i in range(na):
                 for k in range(nq):
                     forces[i, k] += history[act[i], k]
-            block_rows_into(ops.solution, modes, forces[:na], qf[:na], wa)  # then + theta c
+            block_rows_into(solution, modes, forces[:na], qf[:na], wa)  # then + theta c
             for i in range(na):
                 th = theta[act[i]]
                 d0 = d1 = 0.0

@@ -141,8 +141,9 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
     ops = model.operators
     newmark = ops.coefficients
     a1 = newmark.a1
-    modes = model.forces.modes
-    bit_rows = model.bit_rows
+    tables, rig = model.forces, model.rig  # (fields read once: not in the loops)
+    modes = tables.modes
+    bit_rows, bit_modes = model.bit_rows, model.bit_modes
     tol, max_iter = model.solver.tolerance, model.solver.max_iterations
     q, v, a, fields, slots = state.q, state.v, state.a, state.fields, state.slots
     touching, drive = state.touching, state.drive
@@ -154,6 +155,8 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
     nd_k, nd_vk, nd_ak = work.nodal_iterate, work.nodal_velocity, work.nodal_acceleration
     nd_vh, rows_work = work.nodal_velocity_history, work.rows
     top_response, bit_response = ops.top_response, ops.bit_response
+    mass, damping_blocks, solution = ops.mass, ops.damping, ops.solution
+    compliance, top_row = ops.bit_compliance, ops.top_row
     touching_rows = new_touching.reshape(1, -1)
     new_drive = drive.copy()
     nq = q.size
@@ -161,10 +164,10 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
     vel_history = terms[0]
     bit_vel_history, bit_disp_start = bit_terms[0], bit_terms[1]
     for n in range(n_steps):
-        new_speed, wob0, theta = begin_step(slots, drive, new_drive, model.rig, dt)
+        new_speed, wob0, theta = begin_step(slots, drive, new_drive, rig, dt)
         step_history(q, v, a, newmark, dt, bit_rows, terms, qk, bit_terms)
-        block_rows_into(ops.mass, modes, terms[1:2], history, rows_work)
-        block_rows_into(ops.damping, modes, terms[2:3], damping, rows_work)
+        block_rows_into(mass, modes, terms[1:2], history, rows_work)
+        block_rows_into(damping_blocks, modes, terms[2:3], damping, rows_work)
         for i in range(nq):
             history[0, i] += damping[0, i]
         newmark_predictor(nd_q, nd_v, nd_a, newmark, dt, nd_k[0], nd_vh)
@@ -182,12 +185,10 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
         for it in range(max_iter):
             iters = it + 1
             newmark_rates(nd_k[0], nd_q, nd_v, nd_a, nd_vh, newmark, dt, nd_vk[0], nd_ak[0])
-            nodal_forces_rows_into(
-                nd_k, nd_vk, nd_ak, model.forces, touching_rows, forces, rows_work
-            )
+            nodal_forces_rows_into(nd_k, nd_vk, nd_ak, tables, touching_rows, forces, rows_work)
             for i in range(nq):
                 rhs[i] = history[0, i] + forces[0, i]
-            block_rows_into(ops.solution, modes, rhs.reshape(1, -1), q_free, rows_work)
+            block_rows_into(solution, modes, rhs.reshape(1, -1), q_free, rows_work)
             d0 = d1 = 0.0
             for i in range(nq):
                 x = q_free[0, i] + top_response[i] * theta
@@ -202,7 +203,7 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
             ok, force_u, torque, wob, tob, now_mode, w_next, wob_next, wob_raw = bit_forces(
                 bit_speed_free,
                 bit_disp_free,
-                ops.bit_compliance,
+                compliance,
                 a1,
                 slots[BIT_CONTACT],
                 slots[HOLE],
@@ -252,10 +253,10 @@ def run_steps(n_steps, dt, model, law, germ, state, counters, work):
             theta,
             newmark.top_stiffness,
             rhs,
-            model.bit_modes,
+            bit_modes,
             bit_force[AXIAL],
             bit_force[ROTATION],
-            ops.top_row,
+            top_row,
         )
         outcome = StepOutcome(
             theta,

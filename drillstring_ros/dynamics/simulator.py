@@ -55,6 +55,7 @@ class Simulator:
         self.buckling_wob = self.reduced.buckling_wob
         self._work = step_workspace(self.basis.phi.shape[1], self.forces.tables)
         self._run_steps = Specialized(run_steps)
+        self._run_periods = Specialized(run_periods)
         op = config.operation
         self.dt = config.integrator.dt
         self.max_top_speed = op.max_top_speed
@@ -76,7 +77,7 @@ class Simulator:
         self.state, self.hole0 = initial_state(self.config, self.reduced, self.law)
         self.counters = slot.new_counters()
         self._stiffness_wob = self.config.operation.initial_wob
-        self._run_steps.retype()
+        self._retype()
         self._wall = 0.0
 
     def adopt(self, state: StepState, counters: np.ndarray) -> None:
@@ -86,7 +87,12 @@ class Simulator:
             theirs[...] = mine
         counters[...] = self.counters
         self.state, self.counters = state, counters
+        self._retype()
+
+    def _retype(self) -> None:
+        """New records: the kernels' specializations are taken afresh at their next call."""
         self._run_steps.retype()
+        self._run_periods.retype()
 
     def step_model(self, dt: float) -> StepModel:
         """The step's record of the reduced model at dt (s) and the current static WOB."""
@@ -233,7 +239,7 @@ class Simulator:
                 law = self.law
                 args = (self.state, self.counters, self._work, out)
                 model = self.step_model(self.dt)
-                done, partial = run_periods(
+                done, partial = self._run_periods(
                     n, period_steps, self.dt, model, law.params, law.germ, *args
                 )
             if done < n:

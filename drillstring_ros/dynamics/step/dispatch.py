@@ -1,12 +1,12 @@
 """A compiled kernel's specialization for a run's records, called without per-call typing.
 
 numba's dispatcher works out the type of every argument at every call: for the step's records
-(named tuples, about a hundred arrays and numbers in all) that costs about 27 us a call, more
-than a 2.5 ms step of the paper's model and a tenth of a 10 ms control period of the node. A
-run's records keep their types for the run, so ``Specialized`` types them once (numba's
-``typeof`` of each argument, as the dispatcher does), takes the kernel's specialization for
-those types (compiled or loaded from numba's cache, ``Dispatcher.compile``) and calls its
-entry point directly, which only unboxes the arguments (about 10 us).
+(named tuples, about a hundred arrays and numbers in all) that costs more than a step of the
+paper's model (a zero-step ``run_steps`` call 26-66 us through the dispatcher, 6-21 us
+specialized). A run's records keep their types for the run, so ``Specialized`` types them once
+(numba's ``typeof`` of each argument, as the dispatcher does), takes the kernel's
+specialization for those types (compiled or loaded from numba's cache, ``Dispatcher.compile``)
+and calls its entry point directly, which only unboxes the arguments.
 """
 
 from __future__ import annotations

@@ -40,5 +40,5 @@ def test_a_cold_cache_is_compiled_and_said_once_a_warm_one_says_nothing(
     assert seconds > 0.0
     cached = {path.name.split('-')[0] for path in cache.rglob('*.nbi')}
     # the kernels are cached now, the node's and those of `drillstring simulate`
-    assert {'integrator.run_steps', 'periods.run_periods'} <= cached, cached
+    assert {'newmark.run_steps', 'periods.run_periods'} <= cached, cached
     assert not [line for line in warm if 'numba kernels' in line], warm

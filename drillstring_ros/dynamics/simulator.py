@@ -60,6 +60,7 @@ class Simulator(RigCommands):
             raise ConfigError(f'operation.initial_wob: {reason}')
         self._work = step_workspace(self.basis.phi.shape[1], self.forces.tables)
         self._run_steps = Specialized(run_steps)
+        self._run_periods = Specialized(run_periods)
         op = config.operation
         self.dt = config.integrator.dt
         self.max_top_speed = op.max_top_speed
@@ -90,7 +91,7 @@ class Simulator(RigCommands):
         self._depth_offset = length - float(self.state.slots[slot.BIT_U])
         self.counters = slot.new_counters()
         self._stiffness_wob = float(self.state.slots[slot.STATIC_WOB])
-        self._run_steps.retype()
+        self._retype()
         self._wall = 0.0
 
     def adopt(self, state: StepState, counters: np.ndarray) -> None:
@@ -100,7 +101,12 @@ class Simulator(RigCommands):
             theirs[...] = mine
         counters[...] = self.counters
         self.state, self.counters = state, counters
+        self._retype()
+
+    def _retype(self) -> None:
+        """New records: the kernels' specializations are taken afresh at their next call."""
         self._run_steps.retype()
+        self._run_periods.retype()
 
     def step_model(self, dt: float) -> StepModel:
         """The step's record of the reduced model at dt (s) and the current static WOB."""
@@ -222,7 +228,7 @@ class Simulator(RigCommands):
                 law = self.law
                 args = (self.state, self.counters, self._work, out)
                 model = self.step_model(self.dt)
-                done, partial = run_periods(
+                done, partial = self._run_periods(
                     n, period_steps, self.dt, model, law.params, law.germ, *args
                 )
             if done < n:

@@ -24,7 +24,7 @@ STAMP_PKG := $(VENV)/.stamp-pkg
 ACTIVATE := $(VENV)/bin/activate-ros
 
 MSG_SOURCES := msg_defs/CMakeLists.txt msg_defs/package.xml \
-	$(wildcard msg_defs/msg/*.msg msg_defs/srv/*.srv)
+	$(wildcard msg_defs/msg/*.msg msg_defs/srv/*.srv msg_defs/action/*.action)
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/drillstring_ros scripts/sim \
 	$(wildcard launch/*.launch.py layouts/*.json) \
 	$(shell find drillstring_ros -type f \( -name '*.py' -o -name '*.yaml' -o -name '*.xml' \

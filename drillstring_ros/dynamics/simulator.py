@@ -87,14 +87,17 @@ class Simulator:
         self._operation = config.operation
         self._stiffness_wob = op.initial_wob
         self.config = config
-        self.seed = config.uncertainty.seed if seed is None else int(seed)
-        self.realization = int(realization)
-        self._new_germ()
+        seed = config.uncertainty.seed if seed is None else seed
+        self.redraw_germ(seed, realization, config.uncertainty.delta)
         self._initial_state()
 
-    def _new_germ(self) -> None:
-        """Draw the germ of (delta, seed, realization) and the bit law it gives."""
-        delta = self.config.uncertainty.delta
+    def redraw_germ(self, seed: int, realization: int, delta: float) -> None:
+        """The germ of (``seed``, ``realization``, ``delta``) and the bit law it gives, the state
+        kept: a fork of the run (ValueError unless 0 <= delta < sqrt(3/7))."""
+        if delta != self.config.uncertainty.delta:
+            u = dataclasses.replace(self.config.uncertainty, delta=check_delta(delta))
+            self.config = dataclasses.replace(self.config, uncertainty=u)
+        self.seed, self.realization = int(seed), int(realization)
         self.germ = np.eye(2) if delta == 0.0 else germ_for(delta, self.seed, self.realization)
         self.law = law.BitLaw.from_config(self.config.bit_rock, self.germ)
 
@@ -210,15 +213,12 @@ class Simulator:
         Only the 2x2 germ and the bit law change: the FE model, the modal basis and the step
         operators are kept. The result is the sample of a Simulator built afresh with them.
         """
-        if delta is not None:
-            u = dataclasses.replace(self.config.uncertainty, delta=check_delta(delta))
-            self.config = dataclasses.replace(self.config, uncertainty=u)
-        if seed is not None:
-            self.seed = int(seed)
-        if realization is not None:
-            self.realization = int(realization)
         if (seed, realization, delta) != (None, None, None):
-            self._new_germ()
+            self.redraw_germ(
+                self.seed if seed is None else seed,
+                self.realization if realization is None else realization,
+                self.config.uncertainty.delta if delta is None else delta,
+            )
         self._initial_state()
         return self.sample()
 

@@ -87,6 +87,8 @@ SPEED_CMD = Topic('/top_drive/speed_cmd', 'drillstring_msgs/msg/TopDriveCommand'
 SETPOINT = Topic('/top_drive/setpoint', 'drillstring_msgs/msg/TopDriveCommand')
 WOB_CMD = Topic('/drawworks/wob_cmd', 'drillstring_msgs/msg/WobCommand')
 METRICS = Topic('/drillstring/metrics', 'drillstring_msgs/msg/StickSlipMetrics')
+# The result of each ~/forecast goal, for viewers (the action's result type).
+FORECAST = Topic('/drillstring/forecast', 'drillstring_msgs/action/Forecast_Result')
 CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', global_name=True)
 DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', global_name=True)
 # The standard views, latched (transient local): /tf_static once, the shape at the lateral rate.

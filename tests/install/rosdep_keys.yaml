@@ -6,6 +6,8 @@ source:
   commit: 8468e88ccd523427f9131e39d2af0938f1c298b2
   date: '2026-08-22'
 keys:
+  action_msgs:
+    jazzy: rcl_interfaces
   ament_cmake:
     jazzy: ament_cmake
   ament_index_python:

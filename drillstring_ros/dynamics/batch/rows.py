@@ -79,6 +79,17 @@ class Batch:
             if done == 0:
                 break
 
+    def step_each(self, n_steps: int) -> None:
+        """Advance every running row by ``n_steps`` steps of dt on its own simulator
+        (``Simulator.step``: the WOB may ramp); a row that fails is failed."""
+        for r in np.flatnonzero(~self.failed):
+            sim = self.sims[r]
+            try:
+                sim.step(sim.time + n_steps * sim.dt, lateral=False)
+            except SolverError as exc:
+                self._fail(r, exc)
+        self._args = None  # the stiffness of the first simulator's static state may be new
+
     def _step_args(self) -> tuple:
         """The arguments of ``run_batch_steps`` after n_steps: dt, the rows, the failed flags
         and the model's (built at the first call)."""
@@ -140,10 +151,15 @@ class Batch:
         try:
             sim._run(1, sim.dt, 0)
         except SolverError as exc:
-            self.errors[r] = f'SolverError: {exc}'
-            self.failed_at[r] = sim.time
+            self._fail(r, exc)
             return
         self.failed[r] = False
+
+    def _fail(self, r: int, exc: SolverError) -> None:
+        """Row r failed with ``exc``: it keeps its last good state."""
+        self.errors[r] = f'SolverError: {exc}'
+        self.failed_at[r] = self.sims[r].time
+        self.failed[r] = True
 
     def signals(self, node: int) -> dict[str, np.ndarray]:
         """The recorded signals of every row now (R,): bit speed (rad/s), ROP (m/s), WOB (N),

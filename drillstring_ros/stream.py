@@ -102,6 +102,8 @@ class Sink(Protocol):
 
     def diagnostics(self, stamp: float, values: DiagnosticValues) -> None: ...
 
+    def forecast(self, stamp: float, message: dict) -> None: ...
+
     def close(self) -> None: ...
 
 
@@ -199,7 +201,16 @@ class Diagnostics:
     values: DiagnosticValues
 
 
-Event = Published | Command | WobCommand | Metrics | Diagnostics
+@dataclass(frozen=True)
+class ForecastResult:
+    """The result of a forecast forked at simulation time ``stamp`` (s): ``message``, the
+    fields of drillstring_msgs/action/Forecast_Result (bands as dicts of their fields)."""
+
+    stamp: float
+    message: dict
+
+
+Event = Published | Command | WobCommand | Metrics | Diagnostics | ForecastResult
 
 
 RUN = 256  # consecutive samples handed to a sink's write_many at most
@@ -241,6 +252,8 @@ def play(sinks: list, events: Iterable[Event]) -> int:
                 sink.metrics(event.stamp, event.values)
             elif isinstance(event, Diagnostics):
                 sink.diagnostics(event.stamp, event.values)
+            elif isinstance(event, ForecastResult):
+                sink.forecast(event.stamp, event.message)
         run = []
     for sink in sinks:
         if run:

@@ -106,6 +106,7 @@ TOPICS = (
     DIAGNOSTICS,
     SHAPE,
     TF_STATIC,
+    FORECAST,
 )
 # Channels of the controls testbed (WOB command, stick-slip metrics).
 CONTROL_TOPICS = (WOB_CMD, METRICS)

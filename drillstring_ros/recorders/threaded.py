@@ -98,6 +98,9 @@ class ThreadedSink:
     def diagnostics(self, stamp: float, values: DiagnosticValues) -> None:
         self._put(self.sink.diagnostics, (stamp, values))
 
+    def forecast(self, stamp: float, message: dict) -> None:
+        self._put(self.sink.forecast, (stamp, message))
+
     def close(self) -> None:
         """Make every queued call, then close the recorder. Idempotent; never raises."""
         if self._closed:

@@ -42,6 +42,7 @@ from drillstring_ros.dynamics.simulator import Simulator
 from drillstring_ros.messages import schemas
 from drillstring_ros.recorders.output import exit_code
 from drillstring_ros.recorders.sinks import SinkError, open_sinks
+from drillstring_ros.ros.forecast import ForecastServer
 from drillstring_ros.ros.intake import Intake
 from drillstring_ros.ros.messages import (
     DEPTH,
@@ -140,6 +141,9 @@ class SimNode(Node):
             sim, values, self._publish, sinks, self.get_logger(), stop, intake=self._intake
         )
         self._loop.testbed.publish_metrics = metrics
+        self.forecast = ForecastServer(
+            self, self._loop, lambda: self._table.values['publish_rate']
+        )
         self._table.on_change = self._on_change
         self._window = DiagnosticsWindow()
         services = reliable(SERVICE_DEPTH)
@@ -204,6 +208,7 @@ class SimNode(Node):
         """The stepping thread before each control period (and while paused): take the commands
         received, publish the diagnostics when due (no other thread holds the GIL for them)."""
         self.intake.poll()
+        self.forecast.poll()
         now = time.monotonic()
         if now >= self._next_report:
             self._next_report = now + DIAGNOSTICS_PERIOD
@@ -242,6 +247,7 @@ class SimNode(Node):
         if self._thread.is_alive():
             self._thread.join()
         self._on_diagnostics()  # the last report, published and recorded even for short runs
+        self.forecast.close()
         self._out.flush(FLUSH_TIMEOUT)
         self._loop.finish()
         loop = self._loop

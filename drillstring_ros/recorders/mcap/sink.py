@@ -211,6 +211,11 @@ class McapSink(GuardedSink):
         ns = self._ns(stamp)
         self._encode(sc.DIAGNOSTICS, ns, diagnostic_array(ns, values, self._info.node_name))
 
+    @guarded
+    def forecast(self, stamp: float, message: dict) -> None:
+        """Record one drillstring/forecast result of a forecast forked at ``stamp`` (s)."""
+        self._encode(sc.FORECAST, self._ns(stamp), message)
+
     def _finish(self) -> None:
         """The rosbag2 metadata record, then summary and indexes."""
         self._writer.flush()

@@ -37,6 +37,7 @@ import numpy as np
 from drillstring_ros.recorders.guard import GuardedSink, guarded, opening
 from drillstring_ros.recorders.output import OutputFile
 from drillstring_ros.recorders.rerun.columns import ArrowBatch, tensor_column, tensor_type
+from drillstring_ros.recorders.rerun.forecast import forecast_entities
 from drillstring_ros.recorders.rerun.layout import (
     borehole_lines,
     default_blueprint,
@@ -233,6 +234,14 @@ class RerunSink(GuardedSink):
                 self._log(entity, rr.Scalars(number))
 
     # --- internals -------------------------------------------------------------------------
+    @guarded
+    def forecast(self, stamp: float, message: dict) -> None:
+        """The bands of a forecast's bit speed and ROP (:mod:`.forecast`)."""
+        rr = self._rr
+        for entity, times, values in forecast_entities(message):
+            column = rr.TimeColumn(TIMELINE, duration=duration_ns(times))
+            self._send_columns(entity, column, values.size, rr.Scalars.columns(scalars=values))
+
     def _command(
         self, stamp: float, entity: str, name: str, value: float, unit: str, accepted: bool
     ) -> None:

@@ -30,7 +30,7 @@ from drillstring_ros.messages import schemas
 from drillstring_ros.ros.messages import reliable
 from drillstring_ros.runtime.stepping import SteppingLoop
 from drillstring_ros.stream import ForecastResult
-from drillstring_ros.studies.forecast import Band, Limits, Request, Scenario, check_request
+from drillstring_ros.studies.forecast import Limits, Request, Scenario, check_request
 from drillstring_ros.studies.forecast_pool import Forecaster
 from drillstring_ros.studies.forecast_rows import Cancelled, take_snapshot
 
@@ -182,7 +182,7 @@ class ForecastServer:
             f'{request.horizon:g} s (delta {request.delta:g}, seed {request.seed})'
             + (f', {failed} failed' if failed else '')
         )
-        return _fields(True, message, [_band(b) for b in bands])
+        return _fields(True, message, [b.fields() for b in bands])
 
     def close(self) -> None:
         """End the queued and running goals and the workers."""
@@ -212,23 +212,6 @@ def _request(goal: Forecast.Goal, sim) -> Request:
     limits = Limits.of(sim)
     return check_request(
         *args, list(goal.quantiles), goal.severity_threshold, limits, sim.config.uncertainty.delta
-    )
-
-
-def _band(b: Band) -> dict:
-    """The ForecastBand fields of a scenario's band (bands quantile-major)."""
-    return dict(
-        name=b.name,
-        times=b.times.tolist(),
-        quantiles=list(b.quantiles),
-        bit_speed=b.bands['bit_speed'].ravel().tolist(),
-        rop=b.bands['rop'].ravel().tolist(),
-        wob=b.bands['wob'].ravel().tolist(),
-        surface_torque=b.bands['surface_torque'].ravel().tolist(),
-        probability_stick_slip=b.probability_stick_slip,
-        probability_stall=b.probability_stall,
-        mean_rop=b.mean_rop.tolist(),
-        wall_time=b.wall_time,
     )
 
 

@@ -160,6 +160,19 @@ class Band:
     wall_time: float
     failed: int
 
+    def fields(self) -> dict:
+        """The fields of drillstring_msgs/ForecastBand as plain values (bands quantile-major)."""
+        return {
+            'name': self.name,
+            'times': self.times.tolist(),
+            'quantiles': list(self.quantiles),
+            **{b: self.bands[b].ravel().tolist() for b in BANDS},
+            'probability_stick_slip': self.probability_stick_slip,
+            'probability_stall': self.probability_stall,
+            'mean_rop': self.mean_rop.tolist(),
+            'wall_time': self.wall_time,
+        }
+
 
 @dataclass(frozen=True)
 class Rows:

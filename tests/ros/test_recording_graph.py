@@ -36,6 +36,7 @@ LIVE = {
     '/diagnostics',
     '/drillstring/shape',
     '/tf_static',
+    '/drillstring/forecast',
 }
 
 # Subscribes to every topic of the node (depth 10000, reliable; the latched views transient
@@ -51,6 +52,7 @@ from rclpy.qos import DurabilityPolicy
 from diagnostic_msgs.msg import DiagnosticArray
 from drillstring_msgs.msg import (
     BitState, LateralDisplacement, StickSlipMetrics, TopDriveCommand, TopDriveState, WobCommand)
+from drillstring_msgs.action import Forecast
 from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
@@ -61,6 +63,7 @@ TYPES = {
     '/drillstring/lateral': LateralDisplacement, '/clock': Clock, '/diagnostics': DiagnosticArray,
     '/drawworks/wob_cmd': WobCommand, '/drillstring/metrics': StickSlipMetrics,
     '/tf_static': TFMessage, '/drillstring/shape': MarkerArray,
+    '/drillstring/forecast': Forecast.Result,
 }
 LATCHED = ('/tf_static', '/drillstring/shape')
 rclpy.init()
@@ -245,6 +248,7 @@ def test_the_recording_holds_the_live_topics_and_messages(tmp_path, ros_env, ins
         listener.kill()
     metadata, recorded = recording(path)
     graph = {name for name, _ in topics} | {name for name, _ in subscribed}
+    graph = {name for name in graph if '/_action/' not in name}  # an action's own topics
     assert set(recorded) == LIVE == graph - {'/rosout', '/parameter_events'}
     origin = int(metadata['stamp_origin'])
     assert wall_start <= origin <= time.time_ns()

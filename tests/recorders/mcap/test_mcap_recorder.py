@@ -116,13 +116,14 @@ def test_rosbags_reads_every_message(tmp_path):
         '/diagnostics': int(DURATION),
         '/drillstring/shape': n_lat,
         '/tf_static': 1,
+        '/drillstring/forecast': 0,  # recorded from the node's forecasts
     }
     connections, messages = rosbags_messages(path)
     assert {c.topic: c.msgtype for c in connections} == {t.name: t.msgtype for t in sc.TOPICS}
     counts = {}
     for topic, _, _ in messages:
         counts[topic] = counts.get(topic, 0) + 1
-    assert counts == expected == sink.counts
+    assert counts == {k: v for k, v in expected.items() if v} and expected == sink.counts
     by_topic: dict[str, list] = {}
     for topic, t, msg in messages:
         by_topic.setdefault(topic, []).append((t, msg))
@@ -327,7 +328,8 @@ def test_rerun_mcap_check_and_info(tmp_path):
     sink, _, _ = record(path, duration=2.0)
     check = rerun_mcap(tmp_path, 'check', '--full', str(path))
     assert check.returncode == 0, check.stdout + check.stderr
-    assert checked_topics(check.stdout) == len(sc.TOPICS)
+    # the channels with messages: all but the node's forecasts
+    assert checked_topics(check.stdout) == len(sc.TOPICS) - 1
     assert 'WARN' not in check.stderr and 'ERROR' not in check.stderr, check.stderr
     info = rerun_mcap(tmp_path, 'info', str(path))
     assert info.returncode == 0, info.stderr

@@ -152,10 +152,10 @@ def offline(args, start_time: float) -> list[dict]:
     from drillstring_ros.studies.forecast import Limits, Scenario, check_request
     from drillstring_ros.studies.forecast_pool import Forecaster
     from drillstring_ros.studies.forecast_rows import take_snapshot
-    from drillstring_ros.studies.montecarlo import model_basis, with_delta
+    from drillstring_ros.studies.montecarlo import with_delta
 
     config = with_delta(load_config(), args.node_delta, args.node_seed)
-    sim = Simulator(config, basis=model_basis(with_delta(config, 0.0, 0)))
+    sim = Simulator(config)  # its basis computed as the node computes its own
     steps = control_steps(sim.dt, args.rate)
     sim.periods(round(start_time * args.rate), steps)
     assert abs(sim.time - start_time) < 1e-9, (sim.time, start_time)
@@ -187,6 +187,14 @@ def offline(args, start_time: float) -> list[dict]:
 def _plain(value):
     """A message field as a plain value (arrays as lists)."""
     return value if isinstance(value, str | float | int) else list(value)
+
+
+def _largest(a, b) -> float:
+    """The largest absolute difference of two values or lists of numbers (NaN: not numbers)."""
+    try:
+        return float(np.max(np.abs(np.subtract(a, b))))
+    except (TypeError, ValueError):
+        return float('nan')
 
 
 def _wait(future):
@@ -229,13 +237,16 @@ def main() -> None:
             args.delta = args.node_delta
         here = offline(args, start)
         print('\n'.join(rows(here)))
-        same = all(
-            a[k] == b[k]
+        differ = [
+            f'{a["name"]}.{k} (largest difference {_largest(a[k], b[k]):.3g})'
             for a, b in zip(bands, here, strict=True)
             for k in FIELDS
-            if k != 'wall_time'
-        )
+            if k != 'wall_time' and a[k] != b[k]
+        ]
+        same = not differ
         print(f'offline and node figures agree exactly: {"yes" if same else "NO"}')
+        for text in differ:
+            print(f'  differs: {text}')
 
 
 if __name__ == '__main__':

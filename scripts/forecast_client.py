@@ -10,8 +10,8 @@ scenarios: ``hold`` keeps the node's setpoints, a number (rad/s) is the top-driv
 from the fork on. ``--offline`` forecasts again in this process's workers from a simulator of
 the default configuration run to the fork time (the state of a node that ran the default case
 from its start with no command; delta and seed of the node: ``--node-delta``, ``--node-seed``)
-and says whether the figures agree exactly. ``--pace`` prints the node's pace (simulated over
-wall time of ``/clock``, 1-s windows) while the forecast runs.
+and says whether the figures agree exactly (or which differ, by how much). ``--pace`` prints
+the node's pace (simulated over wall time of ``/clock``, 1-s windows) while the forecast runs.
 """
 
 from __future__ import annotations
@@ -103,7 +103,8 @@ def ask_node(args) -> tuple[float, list[dict], list[float]]:
     node.create_subscription(Clock, '/clock', on_clock, 100)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    threading.Thread(target=executor.spin, daemon=True).start()
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
     client = ActionClient(node, Forecast, f'{args.node}/forecast')
     if not client.wait_for_server(timeout_sec=60.0):
         raise SystemExit(f'no action server {args.node}/forecast')
@@ -123,6 +124,9 @@ def ask_node(args) -> tuple[float, list[dict], list[float]]:
     result = _wait(handle.get_result_async()).result
     done = time.monotonic()
     executor.shutdown(timeout_sec=1.0)
+    spinner.join(timeout=2.0)
+    node.destroy_node()
+    rclpy.try_shutdown()
     if not result.success:
         raise SystemExit(f'forecast failed: {result.message}')
     print(

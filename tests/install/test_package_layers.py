@@ -46,7 +46,8 @@ ALLOWED = {
     'runtime': _CORE
     | {'model', 'analysis', 'dynamics', 'controllers', 'messages', 'recorders'},
     'ros': _CORE
-    | {'model', 'analysis', 'dynamics', 'controllers', 'messages', 'recorders', 'runtime'},
+    | {'model', 'analysis', 'dynamics', 'controllers', 'studies', 'messages', 'recorders'}
+    | {'runtime'},
     'commands': _CORE
     | {'model', 'analysis', 'dynamics', 'studies', 'messages', 'recorders', 'runtime'},
     'cli': _CORE | {'commands'},

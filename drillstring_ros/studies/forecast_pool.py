@@ -24,6 +24,7 @@ from drillstring_ros.studies.forecast_rows import Cancelled, Plan, dumps, loads,
 from drillstring_ros.studies.workers import start_server
 
 NICE = 10  # added to the workers' niceness: the node's stepping thread goes first
+OWNER_POLL = 1.0  # s between a worker's looks at the process that started it
 _WORKER: dict = {}  # this worker's basis and cancel flag
 
 
@@ -35,12 +36,23 @@ def shares(n: int, parts: int) -> list[tuple[int, int]]:
     return [(a, b - a) for a, b in zip(bounds, bounds[1:], strict=False)]
 
 
-def _init_worker(basis: ModalBasis, cancelled) -> None:
+def _init_worker(basis: ModalBasis, cancelled, owner: int) -> None:
     from drillstring_ros.studies.montecarlo import BLAS
 
     os.nice(NICE)
     BLAS.limit(limits=1)
     _WORKER.update(basis=basis, cancelled=cancelled)
+    threading.Thread(target=_end_with, args=(owner,), daemon=True).start()
+
+
+def _end_with(owner: int) -> None:
+    """End this worker once process ``owner`` has ended (killed: it never shut the pool)."""
+    while True:
+        time.sleep(OWNER_POLL)
+        try:
+            os.kill(owner, 0)
+        except ProcessLookupError:
+            os._exit(0)
 
 
 def _worker_rows(snapshot: bytes, request: Request, k: int, share: tuple[int, int, int]) -> Rows:
@@ -65,7 +77,10 @@ class Forecaster:
             ctx = start_server()
             self._cancel = ctx.Event()
             self._pool = ProcessPoolExecutor(
-                workers, mp_context=ctx, initializer=_init_worker, initargs=(basis, self._cancel)
+                workers,
+                mp_context=ctx,
+                initializer=_init_worker,
+                initargs=(basis, self._cancel, os.getpid()),
             )
         else:
             self._cancel = threading.Event()

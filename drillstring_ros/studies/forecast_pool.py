@@ -2,10 +2,10 @@
 
 The workers fork from the Monte Carlo's fork server (``workers``), keep the modal basis of the
 simulator they forecast (sent once, when the pool starts: the snapshots travel without it),
-run at a lower scheduling priority (``NICE``) than the node and with one BLAS thread. A
-scenario's N realizations are cut into as many consecutive shares as there are workers per
-scenario, each stepped in one Batch; the shares' rows are joined in realization order, so the
-figures do not depend on the number of workers (0: all in this process).
+run with ordinary scheduling at a lower priority (``NICE``) than the node and with one BLAS
+thread. A scenario's N realizations are cut into as many consecutive shares as there are
+workers per scenario, each stepped in one Batch; the shares' rows are joined in realization
+order, so the figures do not depend on the number of workers (0: all in this process).
 """
 
 from __future__ import annotations
@@ -39,6 +39,9 @@ def shares(n: int, parts: int) -> list[tuple[int, int]]:
 def _init_worker(basis: ModalBasis, cancelled, owner: int) -> None:
     from drillstring_ros.studies.montecarlo import BLAS
 
+    # ordinary scheduling whatever the starting thread had (a node's threads run SCHED_FIFO
+    # while it paces: real-time workers would take the cores from its stepping thread)
+    os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
     os.nice(NICE)
     BLAS.limit(limits=1)
     _WORKER.update(basis=basis, cancelled=cancelled)

@@ -565,7 +565,7 @@ def test_rclpy_deserializes_every_message(tmp_path):
             cls = getattr(importlib.import_module(f'{package}.msg'), name)
             msg = serialization.deserialize_message(message.data, cls)
             decoded.setdefault(channel.topic, []).append(msg)
-    assert {k: len(v) for k, v in decoded.items()} == sink.counts
+    assert {k: len(v) for k, v in decoded.items()} == {k: n for k, n in sink.counts.items() if n}
     assert [m.speed for m in decoded['/bit/state']] == [s.bit_speed for s in samples]
     assert [m.hook_load for m in decoded['/top_drive/state']] == [s.hook_load for s in samples]
     lateral = decoded['/drillstring/lateral'][0]

@@ -71,8 +71,11 @@ def test_colcon_builds_both_packages_into_the_install_base(colcon_install: Path)
     assert (share / 'drillstring_ros' / 'config' / 'sim.yaml').is_file()
     assert (share / 'drillstring_ros' / 'config' / 'wob_step_schedule.yaml').is_file()
     msgs = colcon_install / 'drillstring_msgs' / 'share' / 'drillstring_msgs' / 'msg'
+    assert (msgs.parent / 'action' / 'Forecast.action').is_file()
     assert sorted(p.name for p in msgs.glob('*.msg')) == [
         'BitState.msg',
+        'ForecastBand.msg',
+        'ForecastScenario.msg',
         'LateralDisplacement.msg',
         'StickSlipMetrics.msg',
         'TopDriveCommand.msg',

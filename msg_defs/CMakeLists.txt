@@ -3,6 +3,7 @@ project(drillstring_msgs)
 
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
+find_package(action_msgs REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(std_msgs REQUIRED)
 
@@ -10,6 +11,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/BitState.msg"
   "msg/BlockCommand.msg"
   "msg/DrawworksState.msg"
+  "msg/ForecastBand.msg"
+  "msg/ForecastScenario.msg"
   "msg/LateralDisplacement.msg"
   "msg/MwdReport.msg"
   "msg/StickSlipMetrics.msg"
@@ -18,7 +21,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/TopDriveState.msg"
   "msg/WobCommand.msg"
   "srv/Step.srv"
-  DEPENDENCIES builtin_interfaces std_msgs
+  "action/Forecast.action"
+  DEPENDENCIES action_msgs builtin_interfaces std_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -92,6 +92,8 @@ BLOCK_CMD = Topic('/drawworks/block_cmd', 'drillstring_msgs/msg/BlockCommand')
 DRAWWORKS_STATE = Topic('/drawworks/state', 'drillstring_msgs/msg/DrawworksState')
 SURFACE = Topic('/rig/surface', 'drillstring_msgs/msg/SurfaceMeasurements')
 MWD = Topic('/rig/mwd', 'drillstring_msgs/msg/MwdReport')
+# The result of each ~/forecast goal, for viewers (the action's result type).
+FORECAST = Topic('/drillstring/forecast', 'drillstring_msgs/action/Forecast_Result')
 CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', global_name=True)
 DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', global_name=True)
 # The standard views, latched (transient local): /tf_static once, the shape at the lateral rate.
@@ -115,6 +117,7 @@ TOPICS = (
     SHAPE,
     TF_STATIC,
     TF,
+    FORECAST,
 )
 # Channels of the controls testbed (WOB command, stick-slip metrics).
 CONTROL_TOPICS = (WOB_CMD, METRICS)

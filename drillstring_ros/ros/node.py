@@ -40,6 +40,7 @@ from drillstring_ros.messages import schemas
 from drillstring_ros.messages.sensors import RigTopics
 from drillstring_ros.recorders.output import exit_code
 from drillstring_ros.recorders.sinks import SinkError, open_sinks, recovery_hint
+from drillstring_ros.ros.forecast import ForecastServer
 from drillstring_ros.ros.intake import Intake
 from drillstring_ros.ros.messages import (
     DEPTH,
@@ -154,6 +155,9 @@ class SimNode(Node):
             sim, values, self._publish, sinks, self.get_logger(), stop, intake=self._intake
         )
         self._loop.metrics.publish = metrics
+        self.forecast = ForecastServer(
+            self, self._loop, lambda: self._table.values['publish_rate']
+        )
         self._table.on_change = self._on_change
         self._window = DiagnosticsWindow()
         self.control = SimControl(self, SimulationStates(self._loop), reliable(SERVICE_DEPTH))
@@ -196,6 +200,7 @@ class SimNode(Node):
         """The stepping thread before each control period (and while paused): take the commands
         received, publish the diagnostics when due (no other thread holds the GIL for them)."""
         self.intake.poll()
+        self.forecast.poll()
         now = time.monotonic()
         if now >= self._next_report:
             self._next_report = now + DIAGNOSTICS_PERIOD
@@ -237,6 +242,7 @@ class SimNode(Node):
         if self._thread.is_alive():
             self._thread.join()
         self._on_diagnostics()  # the last report, published and recorded even for short runs
+        self.forecast.close()
         self._out.flush(FLUSH_TIMEOUT)
         self._loop.finish()
         loop = self._loop

@@ -52,7 +52,8 @@ ALLOWED = {
     'recorders': _CORE | {'messages'},
     'runtime': _CORE | {'model', 'analysis', 'dynamics', 'controllers', 'messages', 'recorders'},
     'ros': _CORE
-    | {'model', 'analysis', 'dynamics', 'controllers', 'messages', 'recorders', 'runtime'},
+    | {'model', 'analysis', 'dynamics', 'controllers', 'studies', 'messages', 'recorders'}
+    | {'runtime'},
     'commands': _CORE
     | {'model', 'analysis', 'dynamics', 'studies', 'messages', 'recorders', 'runtime'},
     'envs': _CORE | {'model', 'analysis', 'dynamics', 'controllers'},

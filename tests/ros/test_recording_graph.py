@@ -41,6 +41,7 @@ LIVE = {
     '/drillstring/shape',
     '/tf_static',
     '/tf',
+    '/drillstring/forecast',
 }
 
 # Subscribes to every topic of the node (depth 10000, reliable; the latched views transient
@@ -57,6 +58,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from drillstring_msgs.msg import (
     BitState, BlockCommand, DrawworksState, LateralDisplacement, MwdReport, StickSlipMetrics,
     SurfaceMeasurements, TopDriveCommand, TopDriveState, WobCommand)
+from drillstring_msgs.action import Forecast
 from rosgraph_msgs.msg import Clock
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
@@ -69,6 +71,7 @@ TYPES = {
     '/tf_static': TFMessage, '/drillstring/shape': MarkerArray, '/tf': TFMessage,
     '/drawworks/block_cmd': BlockCommand, '/drawworks/state': DrawworksState,
     '/rig/surface': SurfaceMeasurements, '/rig/mwd': MwdReport,
+    '/drillstring/forecast': Forecast.Result,
 }
 LATCHED = ('/tf_static', '/drillstring/shape')
 rclpy.init()

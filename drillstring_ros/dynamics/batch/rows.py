@@ -109,6 +109,17 @@ class Batch:
             if done == 0:
                 break
 
+    def step_each(self, n_steps: int) -> None:
+        """Advance every running row by ``n_steps`` steps of dt on its own simulator
+        (``Simulator.step``: the WOB may ramp); a row that fails is failed."""
+        for r in np.flatnonzero(~self.failed):
+            sim = self.sims[r]
+            try:
+                sim.step(sim.time + n_steps * sim.dt, lateral=False)
+            except SolverError as exc:
+                self._fail(r, exc)
+        self._args = None  # the stiffness of the first simulator's static state may be new
+
     def _step_args(self) -> tuple:
         """The arguments of ``run_batch_steps`` after n_steps: dt, the step's record of the
         reduced model, the law and the rows' germs, the rows, their counters and failed flags."""
@@ -137,10 +148,15 @@ class Batch:
         try:
             sim.step(sim.time + sim.dt, lateral=False)
         except SolverError as exc:
-            self.errors[r] = f'SolverError: {exc}'
-            self.failed_at[r] = sim.time
+            self._fail(r, exc)
             return
         self.failed[r] = False
+
+    def _fail(self, r: int, exc: SolverError) -> None:
+        """Row r failed with ``exc``: it keeps its last good state."""
+        self.errors[r] = f'SolverError: {exc}'
+        self.failed_at[r] = self.sims[r].time
+        self.failed[r] = True
 
     def signals(self, node: int) -> dict[str, np.ndarray]:
         """The recorded signals of every row now (R,): bit speed (rad/s), ROP (m/s), WOB (N),

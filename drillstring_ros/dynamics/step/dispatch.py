@@ -11,6 +11,8 @@ and calls its entry point directly, which only unboxes the arguments.
 
 from __future__ import annotations
 
+import importlib
+
 from numba import typeof
 from numba.core.typing.typeof import Purpose
 
@@ -26,6 +28,21 @@ class Specialized:
     def retype(self) -> None:
         """Take the specialization afresh at the next call."""
         self._entry = None
+
+    def __deepcopy__(self, memo: dict) -> Specialized:
+        """A copy of a simulator specializes afresh (its copied arrays are new objects)."""
+        return Specialized(self.kernel)
+
+    def __reduce__(self):
+        """Pickled by the kernel's name (a worker process imports it, numba's cache compiles
+        nothing): a copy of a simulator sent to another process."""
+        fn = self.kernel.py_func
+        return _by_name, (fn.__module__, fn.__qualname__)
+
+
+def _by_name(module: str, name: str) -> Specialized:
+    """The Specialized of kernel ``name`` of ``module`` (``Specialized.__reduce__``)."""
+    return Specialized(getattr(importlib.import_module(module), name))
 
     def __call__(self, *args):
         entry = self._entry

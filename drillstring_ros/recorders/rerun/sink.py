@@ -28,7 +28,6 @@ lateral scale exaggerated by ``exaggeration``), ``events/{contact,commands}`` an
 from __future__ import annotations
 
 import operator
-import re
 import subprocess
 import time
 from pathlib import Path
@@ -44,6 +43,8 @@ from drillstring_ros.recorders.rerun.columns import (
     tensor_column,
     tensor_type,
 )
+from drillstring_ros.recorders.rerun.diagnostics import diagnostic_entities
+from drillstring_ros.recorders.rerun.forecast import forecast_entities
 from drillstring_ros.recorders.rerun.layout import (
     borehole_lines,
     default_blueprint,
@@ -52,7 +53,7 @@ from drillstring_ros.recorders.rerun.layout import (
 from drillstring_ros.recorders.rerun.loader import import_rerun
 from drillstring_ros.recorders.rerun.rig import RigSeries
 from drillstring_ros.recorders.rerun.viewer import spawn_viewer
-from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample, diagnostic_number
+from drillstring_ros.stream import DiagnosticValues, Header, RunInfo, Sample
 
 TIMELINE = 'sim_time'
 MODES = ('save', 'spawn', 'connect')
@@ -237,22 +238,19 @@ class RerunSink(GuardedSink):
     def diagnostics(self, stamp: float, values: DiagnosticValues) -> None:
         """Numbers as ``diagnostics/<key>`` series, texts as text logs; a non-empty
         ``message`` goes to ``diagnostics/message`` (``level`` is not plotted)."""
-        rr, rec = self._rr, self._rec
-        rec.set_time(TIMELINE, duration=sim_duration(stamp))
-        message = str(values.get('message', ''))
-        if message:
-            self._log('diagnostics/message', rr.TextLog(message))
-        for key, value in values.items():
-            if key in ('level', 'message'):
-                continue
-            number = diagnostic_number(value)
-            entity = 'diagnostics/' + _UNSAFE.sub('_', key)
-            if number is None:
-                self._log(entity, rr.TextLog(str(value)))
-            else:
-                self._log(entity, rr.Scalars(number))
+        self._rec.set_time(TIMELINE, duration=sim_duration(stamp))
+        for entity, archetype in diagnostic_entities(self._rr, values):
+            self._log(entity, archetype)
 
     # --- internals -------------------------------------------------------------------------
+    @guarded
+    def forecast(self, stamp: float, message: dict) -> None:
+        """The bands of a forecast's bit speed and ROP (:mod:`.forecast`)."""
+        rr = self._rr
+        for entity, times, values in forecast_entities(message):
+            column = rr.TimeColumn(TIMELINE, duration=duration_ns(times))
+            self._send_columns(entity, column, values.size, rr.Scalars.columns(scalars=values))
+
     def _command(
         self, stamp: float, entity: str, name: str, value: float, unit: str, accepted: bool
     ) -> None:
@@ -384,9 +382,6 @@ class RerunSink(GuardedSink):
             rec.disconnect()
         else:
             _FAILED.append(rec)
-
-
-_UNSAFE = re.compile(r'[^A-Za-z0-9_./-]')  # entity-path characters rerun takes unescaped
 
 
 _ROW = operator.attrgetter('time', *(attr for attr, _, _ in SERIES.values()))

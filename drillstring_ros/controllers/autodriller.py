@@ -7,8 +7,13 @@ surface torque above its off-bottom value. The sequence from off bottom:
 
 1. ``tare``: the block held for ``tare_time`` s; the off-bottom hook load and surface torque
    are the means over it (given values skip it);
-2. ``lowering``: the block lowered at ``approach_speed`` until the surface WOB exceeds
-   ``tag_wob`` (the hook load drops as the bit tags the bottom);
+2. ``lowering``: the block lowered at ``approach_speed``, reached by a ramp over
+   ``approach_time`` s, until the surface WOB exceeds ``tag_wob`` (the hook load drops as the
+   bit tags the bottom). The ramp keeps the lowering from tagging in the air: a step to the
+   approach speed excites the axial mode of the block on the line and the string (0.5 Hz at
+   the defaults), whose hook load then swings by +-30 kN for tens of seconds; over two of its
+   periods (4 s) it moves the hook load by 3 kN at most
+   (tests/controllers/test_autodriller_on_the_simulator.py);
 3. ``drilling``: mode ``wob`` (N) or ``torque`` (N m): a PI gives the block velocity, its
    integral on the error to the setpoint and its proportional part on the measured value since
    the tag (an I-P: no zero, so a setpoint step does not overshoot), within [0, ``max_rop``],
@@ -50,6 +55,7 @@ class Settings:
     setpoint: float = 100.0e3  # N (wob), m/s (rop) or N m (torque)
     max_rop: float = 0.01  # m/s
     approach_speed: float = 0.05  # m/s, off bottom
+    approach_time: float = 4.0  # s, of the ramp to approach_speed (two axial periods)
     tag_wob: float = 10.0e3  # N of surface WOB that tells the tag
     tare_time: float = 1.0  # s
     off_bottom_hook_load: float = math.nan  # N; NaN: tared
@@ -67,6 +73,7 @@ def settings_problem(s: Settings) -> str | None:
         'kp',
         'ki',
         'approach_speed',
+        'approach_time',
         'tag_wob',
         'tare_time',
     ):
@@ -140,6 +147,7 @@ class AutoDriller:
         self._integral = 0.0
         self._from = 0.0  # the controlled value at the tag
         self._velocity = 0.0
+        self._lowered_from: float | None = None  # s, the lowering's start
         if not (math.isnan(self.hook_off) or math.isnan(self.torque_off)):
             self.phase = 'lowering'
 
@@ -178,10 +186,20 @@ class AutoDriller:
             if self.surface_wob(hook_load) > s.tag_wob:
                 self._tagged(t, hook_load, surface_torque)
             else:
-                self._velocity = s.approach_speed
+                self._velocity = self._approach(t)
         if self.phase == 'drilling':
             self._velocity = self._drill(t, dt, hook_load, surface_torque)
         return self._velocity
+
+    def _approach(self, t: float) -> float:
+        """The lowering's block velocity (m/s) at ``t`` (s): the ramp, then approach_speed."""
+        s = self.settings
+        if self._lowered_from is None:
+            self._lowered_from = t
+        ramp = t - self._lowered_from
+        if ramp >= s.approach_time:
+            return s.approach_speed
+        return s.approach_speed * ramp / s.approach_time
 
     def _tare(self, t: float, hook_load: float, torque: float) -> None:
         if self._start is None:

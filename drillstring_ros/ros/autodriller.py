@@ -15,7 +15,8 @@ Parameters (SI units):
 - ``mode`` (``wob`` | ``rop`` | ``torque``), ``setpoint`` (N | m/s | N m, default 100 kN),
   ``max_rop`` (m/s, default 0.01): changeable at run time (a refused value leaves the running
   ones and says why in one line);
-- ``approach_speed`` (m/s, 0.05), ``tag_wob`` (N, 10 kN), ``tare_time`` (s, 1), read-only.
+- ``approach_speed`` (m/s, 0.05), ``approach_time`` (s, 4: the ramp to it), ``tag_wob`` (N,
+  10 kN), ``tare_time`` (s, 1), read-only.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ from drillstring_ros.ros.controller import StartupError, command_qos, run_node, 
 
 NODE_NAME = 'autodriller'
 LIVE = ('mode', 'setpoint', 'max_rop')  # the parameters changeable at run time
-FIXED = ('approach_speed', 'tag_wob', 'tare_time')
+FIXED = ('approach_speed', 'approach_time', 'tag_wob', 'tare_time')
 
 
 class AutoDrillerNode(Node):

@@ -7,7 +7,8 @@ from the configuration) -> ``Simulator.set_block_velocity``, applied over the ne
 the node's lock-step applies the answer to a state. The configuration is the paper's string on
 the drill line (``hoisting.model: block``), axial-torsional (the tests' reduced model, for
 speed), off bottom at 0.5 m, the top drive at 5.2 rad/s, and a formation layer whose a1, a2,
-a3 are halved 15 cm below the starting bottom.
+a3 are halved 15 cm below the starting bottom; the weight indicator exact, then with 2 kN of
+noise (``sensors.noise.hook_load``, seeded: the same bits every run).
 
 - It tags the bottom within a minute, never in the air (before the ramp of the approach the
   starting block's axial mode swung the hook load by +-30 kN and the law tagged at 1.07 s,
@@ -45,6 +46,7 @@ SETPOINT = 100.0e3  # N
 BAND = 0.05  # the WOB held within 5 % of the setpoint
 LAYER_BELOW = 0.15  # m, the layer's top below the starting hole bottom (entered at ~80 s)
 AFTER_LAYER = 80.0  # s simulated after the layer is entered
+HOOK_NOISE = 2.0e3  # N, standard deviation of the weight indicator's noise (seeded)
 SETTLING = 20.0  # s after the entry before the new layer's ROP is measured
 SURFACE = struct.Struct('<6d')  # SurfaceMeasurements' fields after the header, float64
 
@@ -59,10 +61,10 @@ def surface_message(topics: RigTopics, sample) -> tuple[float, float, float]:
     return sec + 1e-9 * nanosec, hook_load, surface_torque
 
 
-@pytest.fixture(scope='module')
-def run():
-    """The closed loop from off bottom until AFTER_LAYER s after the layer's top: (law,
-    samples of every period, the layer's top m)."""
+@pytest.fixture(scope='module', params=[0.0, HOOK_NOISE], ids=['exact', 'noisy'])
+def run(request):
+    """The closed loop from off bottom until AFTER_LAYER s after the layer's top, the hook
+    load read exact or with HOOK_NOISE: (law, samples of every period, the layer's top m)."""
     base = replace(
         load_config(),
         physics={'lateral': False},
@@ -76,7 +78,11 @@ def run():
     rock = base.bit_rock
     top = base.geometry.length + CLEARANCE + LAYER_BELOW
     halved = {'name': 'hard', 'top': top, 'a1': rock.a1 / 2, 'a2': rock.a2 / 2}
-    cfg = replace(base, formation={'layers': [halved | {'a3': rock.a3 / 2}]})
+    cfg = replace(
+        base,
+        formation={'layers': [halved | {'a3': rock.a3 / 2}]},
+        sensors={'noise': {'hook_load': request.param}},
+    )
     sim = Simulator(cfg)
     topics = RigTopics.of_run(run_info(sim, 1.0 / PERIOD, 10.0))
     law = AutoDriller(tuned_settings(cfg, line_stiffness(cfg), mode='wob', setpoint=SETPOINT))
@@ -129,7 +135,7 @@ def test_it_tags_within_a_minute_and_holds_100_kn(run):
         f'{contact:.2f} s, tag at {law.tag_time:.2f} s, overshoot {100 * overshoot:.2f} %, '
         f'within 5 % of 100 kN {settled:.1f} s after the tag, steady WOB error '
         f'{100 * error:+.3f} % (range {wob[held].min():.0f}..{wob[held].max():.0f} N over '
-        f'{held.sum() * PERIOD:.0f} s)'
+        f'{held.sum() * PERIOD:.0f} s), tare off by {law.hook_off - samples[0].hook_load:+.0f} N'
     )
     assert settled < 30.0 and overshoot < BAND
     assert held.sum() * PERIOD > 10.0  # the layer is entered at the held WOB

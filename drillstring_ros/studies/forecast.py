@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drillstring_ros.analysis.metrics import severity
-from drillstring_ros.analysis.stall import sticking
+from drillstring_ros.analysis.stick_phase import sticking
 from drillstring_ros.dynamics.bit.germ import check_delta
 from drillstring_ros.dynamics.rig.drawworks import checked_wob_setpoint
 

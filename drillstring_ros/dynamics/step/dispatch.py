@@ -39,14 +39,14 @@ class Specialized:
         fn = self.kernel.py_func
         return _by_name, (fn.__module__, fn.__qualname__)
 
-
-def _by_name(module: str, name: str) -> Specialized:
-    """The Specialized of kernel ``name`` of ``module`` (``Specialized.__reduce__``)."""
-    return Specialized(getattr(importlib.import_module(module), name))
-
     def __call__(self, *args):
         entry = self._entry
         if entry is None:
             types = tuple(typeof(a, Purpose.argument) for a in args)
             entry = self._entry = self.kernel.compile(types)
         return entry(*args)
+
+
+def _by_name(module: str, name: str) -> Specialized:
+    """The Specialized of kernel ``name`` of ``module`` (``Specialized.__reduce__``)."""
+    return Specialized(getattr(importlib.import_module(module), name))

@@ -95,22 +95,18 @@ class SetpointIntake:
             speed, self._speed = self._speed, None
             wobs = [self._wobs.popleft() for _ in range(len(self._wobs))]
             blocks = [self._blocks.popleft() for _ in range(len(self._blocks))]
-        for stamp, wob, header in wobs:
-            try:
-                sim.set_wob_setpoint(wob)
-                reason = ''
-            except ValueError as exc:
-                reason = str(exc)
-            event = WobCommand(stamp, wob, not reason, header)
-            self._answer(event, 'wob_', 'drawworks/wob_cmd', reason)
-        for stamp, velocity, header in blocks:
-            try:
-                sim.set_block_velocity(velocity)
-                reason = ''
-            except ValueError as exc:
-                reason = str(exc)
-            event = BlockCommand(stamp, velocity, not reason, header)
-            self._answer(event, 'block_', 'drawworks/block_cmd', reason)
+        drawworks = (
+            (wobs, sim.set_wob_setpoint, WobCommand, 'wob_', 'drawworks/wob_cmd'),
+            (blocks, sim.set_block_velocity, BlockCommand, 'block_', 'drawworks/block_cmd'),
+        )
+        for queued, apply, kind, prefix, topic in drawworks:
+            for stamp, value, header in queued:
+                try:
+                    apply(value)
+                    reason = ''
+                except ValueError as exc:
+                    reason = str(exc)
+                self._answer(kind(stamp, value, not reason, header), prefix, topic, reason)
         return speed
 
     def _answer(self, event: Event, prefix: str, topic: str, reason: str) -> None:

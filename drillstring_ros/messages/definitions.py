@@ -53,7 +53,7 @@ MSG_TEXTS: dict[str, str] = {
         'string name\n'
         '# Time grid, s after the fork.\n'
         'float64[] times\n'
-        '# Quantile levels of the bands, in (0, 1), increasing.\n'
+        '# Quantile levels of the bands, in (0, 1), increasing, dimensionless.\n'
         'float64[] quantiles\n'
         '# Bands, quantile-major (len(quantiles) x len(times)): row k holds qua'
         'ntile k at each time.\n'
@@ -67,15 +67,16 @@ MSG_TEXTS: dict[str, str] = {
         'float64[] surface_torque\n'
         '# Share of the realizations whose stick-slip severity (max - min) / (2'
         ' mean) of the bit speed\n'
-        "# over the horizon exceeds the goal's severity threshold.\n"
+        "# over the horizon exceeds the goal's severity threshold, dimensionles"
+        's.\n'
         'float64 probability_stick_slip\n'
         '# Share of the realizations in which the bit stalls at some time of th'
         'e horizon: it turns\n'
         '# slower than 0.1 times the top-drive speed, or the rock holds it (ROP'
-        ' = 0).\n'
+        ' = 0); dimensionless.\n'
         'float64 probability_stall\n'
-        "# Quantiles (the levels of quantiles) of the realizations' mean ROP o"
-        'ver the horizon, m/s.\n'
+        "# Quantiles (the levels of quantiles) of the realizations' mean ROP ov"
+        'er the horizon, m/s.\n'
         'float64[] mean_rop\n'
         '# Wall time the forecast of this scenario took, s.\n'
         'float64 wall_time\n'

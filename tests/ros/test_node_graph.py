@@ -356,6 +356,7 @@ def test_the_readme_lists_what_the_node_advertises(rig):
     seen |= {name: (types[0], 'subscribes') for name, types in subscribed.items()}
     for name in RCLPY_TOPICS:
         seen.pop(name, None)
+    seen = {name: v for name, v in seen.items() if '/_action/' not in name}  # actions' own
     if importlib.util.find_spec('tf2_msgs.msg') is None or not hasattr(
         importlib.import_module('tf2_msgs.msg'), 'TFMessage'
     ):  # the node publishes no TF without tf2_msgs (it says so in its log)
